@@ -1,0 +1,99 @@
+"""Hydra plumbing shared by every command: compose-time checks and error reporting."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from typing import Any
+
+import hydra
+from hydra import compose, initialize_config_module
+from hydra.core.global_hydra import GlobalHydra
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.errors import HydraException
+from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+from snapfit.errors import SnapfitError
+
+CONF_MODULE = "snapfit.conf"
+EXIT_USAGE = 2
+
+
+def _first_of_sweeps(overrides: list[str]) -> list[str]:
+    """Replace each sweep (``a=1,2``, ``range(...)``) by its first value so the
+    composition check sees a single concrete config."""
+    parsed = OverridesParser.create().parse_overrides(overrides)
+    out = []
+    for o in parsed:
+        if o.is_sweep_override():
+            first = next(iter(o.sweep_string_iterator()))
+            out.append(f"{o.get_key_element()}={first}")
+        else:
+            out.append(o.input_line)
+    return out
+
+
+def _one_line(err: BaseException) -> str:
+    msg = str(err).strip().splitlines()
+    text = msg[0] if msg else err.__class__.__name__
+    cause = err.__cause__
+    if cause is not None and str(cause).strip():
+        text = f"{text.rstrip('.')}: {str(cause).strip().splitlines()[0]}"
+    return text
+
+
+def check_overrides(config: str, overrides: list[str]) -> DictConfig:
+    """Compose the config the way the app will; raise SnapfitError on a bad override."""
+    hydra_args = [a for a in overrides if not a.startswith("-")]
+    try:
+        concrete = _first_of_sweeps(hydra_args)
+        GlobalHydra.instance().clear()
+        with initialize_config_module(CONF_MODULE, version_base="1.3"):
+            return compose(config, overrides=concrete, return_hydra_config=True)
+    except (HydraException, OmegaConfBaseException, ValueError) as e:
+        raise SnapfitError(f"bad override for `{config}`: {_one_line(e)}") from None
+    finally:
+        GlobalHydra.instance().clear()
+
+
+def fail(message: str) -> None:
+    print(f"snapfit: {message}", file=sys.stderr)
+    sys.exit(EXIT_USAGE)
+
+
+def guarded(fn: Callable[[DictConfig], Any], cfg: DictConfig) -> Any:
+    """Run a command body; user errors become one line on stderr and exit 2."""
+    try:
+        return fn(cfg)
+    except SnapfitError as e:
+        fail(str(e))
+    except OmegaConfBaseException as e:
+        # e.g. a mandatory ``???`` value not given on the command line
+        key = getattr(e, "full_key", None)
+        if e.__class__.__name__ == "MissingMandatoryValue" and key:
+            fail(f"missing required value {key!r} (give it as {key}=...)")
+        fail(_one_line(e))
+    except KeyboardInterrupt:
+        fail("interrupted")
+
+
+def run_command(name: str, config: str, resolve: Callable[[], Callable], argv: list[str]) -> None:
+    info_flags = {"--help", "-h", "--hydra-help", "--cfg", "-c", "--info", "--resolve"}
+    if not info_flags.intersection(argv):
+        try:
+            check_overrides(config, argv)
+        except SnapfitError as e:
+            fail(str(e))
+    fn = resolve()
+
+    @hydra.main(config_path="pkg://snapfit.conf", config_name=config, version_base="1.3")
+    def app(cfg: DictConfig) -> Any:
+        return guarded(fn, cfg)
+
+    sys.argv = [f"snapfit {name}", *argv]
+    app()
+
+
+def to_container(cfg: DictConfig) -> dict[str, Any]:
+    return OmegaConf.to_container(cfg, resolve=True)  # type: ignore[return-value]

@@ -1,0 +1,6 @@
+defaults:
+  - _base
+  - _self_
+
+# the dataset directory to summarise
+path: ???

@@ -1,0 +1,145 @@
+"""Reading snapfit/1 datasets: list and filter trials, read one trial cheaply."""
+
+from __future__ import annotations
+
+import json
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from snapfit.dataset.schema import (
+    FORMAT_VERSION,
+    Channel,
+    TrialMeta,
+    channels_from_table,
+    channels_of,
+)
+from snapfit.errors import SnapfitError
+
+
+class Dataset:
+    """An opened dataset directory. Only ``meta/`` is read on open."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        info_path = self.path / "meta" / "info.json"
+        if not info_path.is_file():
+            raise SnapfitError("not a snapfit dataset (no meta/info.json)", self.path)
+        try:
+            self.info: dict[str, Any] = json.loads(info_path.read_text())
+        except (OSError, json.JSONDecodeError) as e:
+            raise SnapfitError(f"unreadable ({e})", info_path) from None
+        if self.info.get("format") != FORMAT_VERSION:
+            raise SnapfitError(
+                f"unknown format version {self.info.get('format')!r} "
+                f"(this snapfit reads {FORMAT_VERSION})",
+                info_path,
+            )
+        self.channels: list[Channel] = channels_from_table(self.info["channels"])
+        self.sample_rate_hz = float(self.info["sample_rate_hz"])
+        self._files: dict[str, pq.ParquetFile] = {}
+
+    def __repr__(self) -> str:
+        c = self.info["counts"]
+        return f"Dataset({str(self.path)!r}, trials={c['trials']}, samples={c['samples']})"
+
+    def __len__(self) -> int:
+        return int(self.info["counts"]["trials"])
+
+    @cached_property
+    def trials(self) -> pd.DataFrame:
+        """The trial table, indexed by trial_id."""
+        df = pq.read_table(self.path / "meta" / "trials.parquet").to_pandas()
+        return df.set_index("trial_id", drop=False)
+
+    @property
+    def channel_names(self) -> list[str]:
+        return [c.name for c in self.channels]
+
+    def modality_channels(self, modality: str) -> list[str]:
+        return channels_of(self.channels, modality)
+
+    def select(self, **filters: Any) -> pd.DataFrame:
+        """Trials whose columns match, e.g. ``select(robot="fr3", part=["usb_c"], split="test")``.
+
+        A value may be a scalar or a list of accepted values.
+        """
+        df = self.trials
+        for key, want in filters.items():
+            if want is None:
+                continue
+            if key not in df.columns:
+                raise SnapfitError(f"cannot filter by {key!r}; trial columns: {list(df.columns)}")
+            values = list(want) if isinstance(want, list | tuple | set) else [want]
+            df = df[df[key].isin(values)]
+        return df
+
+    def meta(self, trial_id: int) -> TrialMeta:
+        return TrialMeta.from_row(self._row(trial_id))
+
+    def _row(self, trial_id: int) -> dict[str, Any]:
+        try:
+            return self.trials.loc[int(trial_id)].to_dict()
+        except KeyError:
+            raise SnapfitError(f"no trial {trial_id}", self.path) from None
+
+    def _parquet(self, rel: str) -> pq.ParquetFile:
+        if rel not in self._files:
+            self._files[rel] = pq.ParquetFile(self.path / rel)
+        return self._files[rel]
+
+    def _resolve_columns(self, channels: list[str] | str | None) -> list[str]:
+        if channels is None:
+            return self.channel_names
+        if isinstance(channels, str):
+            return self.modality_channels(channels)
+        unknown = [c for c in channels if c not in self.channel_names]
+        if unknown:
+            raise SnapfitError(f"unknown channels {unknown}", self.path)
+        return list(channels)
+
+    def read_table(self, trial_id: int, channels: list[str] | str | None = None) -> pa.Table:
+        """One trial as Arrow, reading only its row group(s) and the asked columns.
+
+        ``channels``: None (all), a modality name, or a list of channel names.
+        """
+        row = self._row(trial_id)
+        cols = ["t", *self._resolve_columns(channels)]
+        pf = self._parquet(row["file"])
+        groups, first = [], 0
+        meta = pf.metadata
+        offset = 0
+        for g in range(meta.num_row_groups):
+            n = meta.row_group(g).num_rows
+            if offset < row["row_stop"] and offset + n > row["row_start"]:
+                if not groups:
+                    first = offset
+                groups.append(g)
+            offset += n
+        table = pf.read_row_groups(groups, columns=cols)
+        return table.slice(row["row_start"] - first, row["n_samples"])
+
+    def read_trial(self, trial_id: int, channels: list[str] | str | None = None) -> pd.DataFrame:
+        """One trial as a DataFrame (``t`` + channels; nulls become NaN)."""
+        return self.read_table(trial_id, channels).to_pandas()
+
+    def read_arrays(
+        self, trial_id: int, channels: list[str] | str | None = None
+    ) -> tuple[np.ndarray, np.ndarray, list[str]]:
+        """(t[n], X[n, C] float32, channel names) for one trial."""
+        table = self.read_table(trial_id, channels)
+        names = table.column_names[1:]
+        t = table.column("t").to_numpy()
+        x = np.empty((table.num_rows, len(names)), np.float32)
+        for k, name in enumerate(names):
+            x[:, k] = table.column(name).to_numpy(zero_copy_only=False)
+        return t, x, names
+
+
+def open_dataset(path: str | Path) -> Dataset:
+    return Dataset(path)

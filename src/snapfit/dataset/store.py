@@ -1,0 +1,352 @@
+"""Writing snapfit/1 datasets: append trials, commit metadata atomically.
+
+Commit protocol (the reason ``meta`` is a symlink):
+1. new data files are written under hidden temp names, then renamed to new,
+   never-reused names ``data/chunk-XXX/file-XXX.parquet`` (old files are never touched);
+2. the complete new metadata (``trials.parquet`` + ``info.json``) is written into
+   a fresh ``.meta-<generation>/`` directory;
+3. ``meta`` is switched to it with one atomic ``rename(2)`` of a symlink.
+Before step 3 the directory either has no ``meta`` (a new dataset: it does not
+validate) or still has the old, complete metadata (an append: the old trials
+validate unchanged; unlisted new data files are ignored and cleaned up by the
+next writer).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from snapfit import __version__
+from snapfit.dataset.atomic import fsync_dir, sha256_file, temp_sibling, write_json_atomic
+from snapfit.dataset.schema import (
+    FORMAT_VERSION,
+    SAMPLE_RATE_HZ,
+    SPLITS,
+    TRIAL_SCHEMA,
+    Channel,
+    Trial,
+    channel_table,
+    channels_from_table,
+    data_schema,
+)
+from snapfit.errors import SnapfitError
+
+FILES_PER_CHUNK = 1000
+PARQUET_OPTIONS: dict[str, Any] = dict(
+    compression="zstd", compression_level=3, use_dictionary=False, write_statistics=True
+)
+NAN_POLICY = {
+    "nan": "forbidden in every column",
+    "null": "allowed only in channels marked nullable (absent sensor, ingest gap)",
+}
+
+
+def git_sha() -> str | None:
+    try:
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"],
+            cwd=Path(__file__).resolve().parent,
+            capture_output=True,
+            text=True,
+            timeout=5,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return out.stdout.strip() or None if out.returncode == 0 else None
+
+
+def trial_table(trials: list[Trial], channels: list[Channel]) -> pa.Table:
+    """Concatenate trials into one Arrow table sorted by (trial_id, t)."""
+    n_total = sum(t.n_samples for t in trials)
+    cols: dict[str, Any] = {
+        "trial_id": np.concatenate(
+            [np.full(t.n_samples, t.meta.trial_id, np.int64) for t in trials]
+        )
+        if trials
+        else np.empty(0, np.int64),
+        "t": np.concatenate([np.arange(t.n_samples) / SAMPLE_RATE_HZ for t in trials])
+        if trials
+        else np.empty(0),
+    }
+    arrays = [pa.array(cols["trial_id"]), pa.array(cols["t"])]
+    for ch in channels:
+        parts = []
+        for tr in trials:
+            v = tr.data.get(ch.name)
+            if v is None:
+                if not ch.nullable:
+                    raise SnapfitError(f"trial {tr.meta.trial_id} lacks channel {ch.name!r}")
+                v = np.full(tr.n_samples, np.nan, np.float32)
+            v = np.asarray(v, dtype=np.float32)
+            if v.shape != (tr.n_samples,):
+                raise SnapfitError(
+                    f"trial {tr.meta.trial_id}: channel {ch.name!r} has shape {v.shape}, "
+                    f"expected ({tr.n_samples},)"
+                )
+            if not ch.nullable and not np.isfinite(v).all():
+                raise SnapfitError(
+                    f"trial {tr.meta.trial_id}: channel {ch.name!r} holds NaN/inf "
+                    "but is not nullable"
+                )
+            parts.append(v)
+        values = np.concatenate(parts) if parts else np.empty(0, np.float32)
+        mask = np.isnan(values) if ch.nullable else None
+        arrays.append(pa.array(values, type=pa.float32(), mask=mask))
+    assert all(len(a) == n_total for a in arrays)
+    return pa.Table.from_arrays(arrays, schema=data_schema(channels))
+
+
+def assign_splits(trials: pa.Table, seed: int, fractions=(0.8, 0.1, 0.1)) -> list[str]:
+    """Default split column: per part, a seeded permutation cut 80/10/10.
+
+    Deterministic given the set of trials; the loaders offer the other splits.
+    """
+    parts = trials.column("part").to_pylist()
+    ids = trials.column("trial_id").to_pylist()
+    given = trials.column("split").to_pylist()
+    out = list(given)
+    for part in sorted(set(parts)):
+        idx = [i for i, p in enumerate(parts) if p == part and not given[i]]
+        idx.sort(key=lambda i: ids[i])
+        rng = np.random.default_rng([seed, sum(map(ord, part))])
+        order = rng.permutation(len(idx))
+        n = len(idx)
+        n_val = int(round(fractions[1] * n))
+        n_test = int(round(fractions[2] * n))
+        for rank, k in enumerate(order):
+            split = "test" if rank < n_test else "val" if rank < n_test + n_val else "train"
+            out[idx[k]] = split
+    assert all(s in SPLITS for s in out)
+    return out
+
+
+class DatasetWriter:
+    """Create a dataset or append trials to one; nothing is visible until ``commit``.
+
+    >>> with DatasetWriter(path, channels) as w:
+    ...     for trial in trials:
+    ...         w.add(trial)
+
+    Leaving the ``with`` block by an exception discards the staged files.
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        channels: list[Channel] | None = None,
+        *,
+        trials_per_file: int = 64,
+        provenance: dict[str, Any] | None = None,
+        split_seed: int = 0,
+    ) -> None:
+        self.path = Path(path)
+        self.trials_per_file = trials_per_file
+        self.provenance = dict(provenance or {})
+        self.split_seed = split_seed
+        self._buffer: list[Trial] = []
+        self._staged: list[tuple[Path, Path]] = []  # (tmp, final)
+        self._new_rows: list[dict[str, Any]] = []
+        self._old = self._load_existing()
+        if self._old is not None:
+            old_channels = channels_from_table(self._old["info"]["channels"])
+            if channels is not None and channels != old_channels:
+                raise SnapfitError("cannot append: channel table differs", self.path)
+            self.channels = old_channels
+            self.split_seed = self._old["info"]["split"]["seed"]
+        elif channels is None:
+            raise SnapfitError("a new dataset needs a channel table", self.path)
+        else:
+            self.channels = list(channels)
+        self._ids = set(self._old["trials"].column("trial_id").to_pylist()) if self._old else set()
+        self._next_file = self._first_free_file_index()
+
+    # -- reading what is there -------------------------------------------------
+    def _load_existing(self) -> dict[str, Any] | None:
+        meta = self.path / "meta"
+        if not (meta / "info.json").exists():
+            return None
+        from snapfit.dataset.validate import validate
+
+        info = validate(self.path)  # refuse to append to something broken
+        return {"info": info, "trials": pq.read_table(meta / "trials.parquet")}
+
+    def _first_free_file_index(self) -> int:
+        listed = set(self._old["info"]["files"]) if self._old else set()
+        self._remove_orphans(listed)
+        used = [int(Path(f).stem.split("-")[1]) for f in listed if f.startswith("data/")]
+        return max(used, default=-1) + 1
+
+    def _remove_orphans(self, listed: set[str]) -> None:
+        """Data files of an interrupted earlier write are not listed: delete them."""
+        data = self.path / "data"
+        if not data.is_dir():
+            return
+        for f in data.rglob("*"):
+            rel = f.relative_to(self.path).as_posix()
+            if f.is_file() and rel not in listed:
+                f.unlink()
+
+    # -- adding ----------------------------------------------------------------
+    def add(self, trial: Trial) -> None:
+        tid = int(trial.meta.trial_id)
+        if tid in self._ids:
+            raise SnapfitError(f"trial_id {tid} is already in the dataset", self.path)
+        self._ids.add(tid)
+        self._buffer.append(trial)
+        if len(self._buffer) >= self.trials_per_file:
+            self._flush()
+
+    def _flush(self) -> None:
+        if not self._buffer:
+            return
+        trials = sorted(self._buffer, key=lambda t: t.meta.trial_id)
+        self._buffer = []
+        index = self._next_file
+        self._next_file += 1
+        rel = f"data/chunk-{index // FILES_PER_CHUNK:03d}/file-{index:03d}.parquet"
+        final = self.path / rel
+        final.parent.mkdir(parents=True, exist_ok=True)
+        tmp = temp_sibling(final)
+        table = trial_table(trials, self.channels)
+        # One row group per trial: a per-trial read touches exactly one group.
+        with pq.ParquetWriter(tmp, table.schema, **PARQUET_OPTIONS) as pw:
+            start = 0
+            for tr in trials:
+                pw.write_table(table.slice(start, tr.n_samples), row_group_size=tr.n_samples)
+                self._new_rows.append(tr.meta.row(tr.n_samples, rel, start))
+                start += tr.n_samples
+        self._staged.append((tmp, final))
+
+    # -- committing ------------------------------------------------------------
+    def commit(self) -> dict[str, Any]:
+        self._flush()
+        for tmp, final in self._staged:
+            with open(tmp, "rb") as f:
+                os.fsync(f.fileno())
+            os.replace(tmp, final)
+            fsync_dir(final.parent)
+        self._staged = []
+
+        new = pa.Table.from_pylist(self._new_rows, schema=TRIAL_SCHEMA)
+        trials = pa.concat_tables([self._old["trials"], new]) if self._old else new
+        trials = trials.sort_by("trial_id")
+        trials = trials.set_column(
+            trials.schema.get_field_index("split"),
+            "split",
+            pa.array(assign_splits(trials, self.split_seed), pa.string()),
+        )
+        generation = (self._old["info"]["generation"] + 1) if self._old else 1
+        meta_dir = self.path / f".meta-{generation:06d}"
+        if meta_dir.exists():
+            shutil.rmtree(meta_dir)
+        meta_dir.mkdir(parents=True)
+        pq.write_table(trials, meta_dir / "trials.parquet", **PARQUET_OPTIONS)
+        info = self._info(trials, meta_dir, generation)
+        write_json_atomic(meta_dir / "info.json", info)
+        fsync_dir(meta_dir)
+        self._switch_meta(meta_dir)
+        return info
+
+    def _info(self, trials: pa.Table, meta_dir: Path, generation: int) -> dict[str, Any]:
+        files: dict[str, Any] = dict(self._old["info"]["files"]) if self._old else {}
+        files.pop("meta/trials.parquet", None)
+        rows_per_file = Counter()
+        trials_per_file = Counter()
+        for f, n in zip(
+            trials.column("file").to_pylist(), trials.column("n_samples").to_pylist(), strict=True
+        ):
+            rows_per_file[f] += n
+            trials_per_file[f] += 1
+        for rel in sorted(rows_per_file):
+            if rel not in files:
+                p = self.path / rel
+                files[rel] = {"sha256": sha256_file(p), "bytes": p.stat().st_size}
+            files[rel].update(rows=rows_per_file[rel], trials=trials_per_file[rel])
+        tp = meta_dir / "trials.parquet"
+        files["meta/trials.parquet"] = {
+            "sha256": sha256_file(tp),
+            "bytes": tp.stat().st_size,
+            "rows": trials.num_rows,
+        }
+        col = {name: trials.column(name).to_pylist() for name in ("robot", "part", "outcome")}
+        provenance = dict(self._old["info"]["provenance"]) if self._old else {}
+        if self.provenance:
+            history = list(provenance.get("writes", []))
+            history.append(self.provenance)
+            provenance["writes"] = history
+        provenance.setdefault("package", f"snapfit {__version__}")
+        return {
+            "format": FORMAT_VERSION,
+            "sample_rate_hz": SAMPLE_RATE_HZ,
+            "generation": generation,
+            "channels": channel_table(self.channels),
+            "robots": sorted(set(col["robot"])),
+            "parts": sorted(set(col["part"])),
+            "counts": {
+                "trials": trials.num_rows,
+                "samples": int(sum(trials.column("n_samples").to_pylist())),
+                "files": len(rows_per_file),
+                "by_outcome": dict(sorted(Counter(col["outcome"]).items())),
+                "by_part": dict(sorted(Counter(col["part"]).items())),
+            },
+            "split": {"seed": self.split_seed, "fractions": [0.8, 0.1, 0.1], "stratify": "part"},
+            "nan_policy": NAN_POLICY,
+            "provenance": provenance,
+            "files": dict(sorted(files.items())),
+        }
+
+    def _switch_meta(self, meta_dir: Path) -> None:
+        link = self.path / "meta"
+        if link.is_dir() and not link.is_symlink():
+            # A copy made with symlinks dereferenced (tar -h, a download): move the
+            # plain directory aside so the symlink protocol applies from now on.
+            old = self.path / f".meta-{meta_dir.name.split('-')[1]}-plain"
+            os.rename(link, old)
+            link.symlink_to(old.name)
+        old_target = link.resolve() if link.is_symlink() else None
+        tmp = self.path / f".meta-link.{os.getpid()}"
+        if tmp.is_symlink() or tmp.exists():
+            tmp.unlink()
+        os.symlink(meta_dir.name, tmp)
+        os.replace(tmp, link)  # the commit point
+        fsync_dir(self.path)
+        if old_target is not None and old_target != meta_dir.resolve():
+            shutil.rmtree(old_target, ignore_errors=True)
+
+    def discard(self) -> None:
+        for tmp, _ in self._staged:
+            tmp.unlink(missing_ok=True)
+        self._staged = []
+        self._buffer = []
+
+    def __enter__(self) -> DatasetWriter:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.commit()
+        else:
+            self.discard()
+
+
+def write_dataset(
+    path: str | Path, trials: list[Trial], channels: list[Channel], **kw: Any
+) -> dict[str, Any]:
+    """Write (or append) ``trials`` in one call and return the new info.json."""
+    w = DatasetWriter(path, channels, **kw)
+    try:
+        for tr in trials:
+            w.add(tr)
+    except BaseException:
+        w.discard()
+        raise
+    return w.commit()

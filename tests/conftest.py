@@ -1,0 +1,21 @@
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+from snapfit.dataset import write_dataset  # noqa: E402
+from trialgen import channels, fixture_trials  # noqa: E402
+
+
+@pytest.fixture
+def tiny_dataset(tmp_path: Path) -> Path:
+    """12 fixture trials in 3 data files."""
+    path = tmp_path / "ds"
+    write_dataset(path, fixture_trials(12), channels(), trials_per_file=5)
+    return path

@@ -1,0 +1,65 @@
+from __future__ import annotations
+
+import subprocess
+import sys
+
+
+def snapfit(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "snapfit.cli", *args], capture_output=True, text=True
+    )
+
+
+def test_help_lists_commands() -> None:
+    r = snapfit("--help")
+    assert r.returncode == 0
+    from snapfit.cli import COMMANDS
+
+    for name, cmd in COMMANDS.items():
+        assert any(
+            line.split()[:1] == [name] and cmd.help in line for line in r.stdout.splitlines()
+        )
+
+
+def test_unknown_command() -> None:
+    r = snapfit("frobnicate")
+    assert r.returncode == 2
+    assert r.stderr.strip() == (
+        "snapfit: unknown command 'frobnicate'; run `snapfit --help` for the list"
+    )
+
+
+def test_unknown_key_one_line(tmp_path) -> None:
+    r = snapfit("validate", f"path={tmp_path}", "colour=red")
+    assert r.returncode == 2
+    assert len(r.stderr.strip().splitlines()) == 1 and "colour" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_unknown_key_in_sweep(tmp_path) -> None:
+    r = snapfit("validate", "-m", f"path={tmp_path}", "colour=red,blue")
+    assert r.returncode == 2 and "colour" in r.stderr
+
+
+def test_missing_required_value() -> None:
+    r = snapfit("validate")
+    assert r.returncode == 2
+    assert "path" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_missing_dataset_dir(tmp_path) -> None:
+    r = snapfit("validate", f"path={tmp_path / 'nope'}")
+    assert r.returncode == 2 and "no such dataset directory" in r.stderr
+
+
+def test_multirun_works_for_any_command(tiny_dataset, tmp_path) -> None:
+    r = snapfit(
+        "info",
+        "-m",
+        f"path={tiny_dataset},{tiny_dataset}",
+        f"hydra.sweep.dir={tmp_path / 'sweep'}",
+        "hydra/launcher=joblib",
+        "hydra.launcher.n_jobs=2",
+    )
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.count("trials=12") == 2
