@@ -24,10 +24,45 @@ class Command:
 
 
 COMMANDS: dict[str, Command] = {
+    "synth": Command(
+        "snapfit.dataset.synth:main", "synth", "synthesise a dataset with MuJoCo physics"
+    ),
     "validate": Command(
         "snapfit.dataset.validate:main", "validate", "check a dataset against the snapfit/1 format"
     ),
     "info": Command("snapfit.dataset.summary:main", "info", "summarise a dataset's trials"),
+    "plot": Command("snapfit.dataset.plots:main", "plot", "PNG grids of snap signatures per part"),
+    "ingest": Command(
+        "snapfit.dataset.ingest:main", "ingest", "ROS 2 MCAP / CSV / Parquet -> dataset"
+    ),
+    "export": Command("snapfit.dataset.export:main", "export", "dataset trials -> ROS 2 MCAP"),
+    "label propose": Command(
+        "snapfit.dataset.labels:propose_main",
+        "label_propose",
+        "propose snap onsets from transients",
+    ),
+    "label apply": Command(
+        "snapfit.dataset.labels:apply_main", "label_apply", "merge a corrected label file"
+    ),
+    "download": Command(
+        "snapfit.loaders.download:main", "download", "fetch a published dataset by name"
+    ),
+    "train": Command(
+        "snapfit.models.train:main", "train", "train a detector, write metrics + checkpoint"
+    ),
+    "eval": Command(
+        "snapfit.models.evaluate:main", "eval", "re-evaluate a checkpoint on a dataset"
+    ),
+    "bench": Command(
+        "snapfit.benchmarks.bench:main", "bench", "hydra sweeps -> the paper's tables"
+    ),
+    "bench aggregate": Command(
+        "snapfit.benchmarks.aggregate:main", "bench_aggregate", "rebuild tables from a sweep dir"
+    ),
+    "closedloop": Command(
+        "snapfit.sim.closedloop:main", "closedloop", "bimanual DS + VIC insertion, detector in loop"
+    ),
+    "viz": Command("snapfit.viz.app:main", "viz", "rerun recordings of trials and episodes"),
     "demo": Command("snapfit.demo:main", "demo", "the main job: run the whole pipeline end to end"),
 }
 
@@ -53,6 +88,8 @@ def main(argv: list[str] | None = None) -> None:
         print(usage())
         sys.exit(0 if argv else EXIT_USAGE)
     name, rest = argv[0], argv[1:]
+    if rest and f"{name} {rest[0]}" in COMMANDS:  # two-word commands: `label propose`
+        name, rest = f"{name} {rest[0]}", rest[1:]
     if name not in COMMANDS:
         print(
             f"snapfit: unknown command {name!r}; run `snapfit --help` for the list", file=sys.stderr

@@ -1,0 +1,5 @@
+# @package _global_
+# A preset sets the scale of every stage at once; each stage owns its part.
+defaults:
+  - /synth_preset/paper@synth
+  - /bench_preset/paper@bench
