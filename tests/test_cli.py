@@ -17,7 +17,7 @@ def test_help_lists_commands() -> None:
 
     for name, cmd in COMMANDS.items():
         assert any(
-            line.split()[:1] == [name] and cmd.help in line for line in r.stdout.splitlines()
+            line.strip().startswith(name) and cmd.help in line for line in r.stdout.splitlines()
         )
 
 
