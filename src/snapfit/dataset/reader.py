@@ -43,6 +43,7 @@ class Dataset:
         self.channels: list[Channel] = channels_from_table(self.info["channels"])
         self.sample_rate_hz = float(self.info["sample_rate_hz"])
         self._files: dict[str, pq.ParquetFile] = {}
+        self._starts: dict[str, np.ndarray] = {}
 
     def __repr__(self) -> str:
         c = self.info["counts"]
@@ -111,18 +112,19 @@ class Dataset:
         row = self._row(trial_id)
         cols = ["t", *self._resolve_columns(channels)]
         pf = self._parquet(row["file"])
-        groups, first = [], 0
-        meta = pf.metadata
-        offset = 0
-        for g in range(meta.num_row_groups):
-            n = meta.row_group(g).num_rows
-            if offset < row["row_stop"] and offset + n > row["row_start"]:
-                if not groups:
-                    first = offset
-                groups.append(g)
-            offset += n
-        table = pf.read_row_groups(groups, columns=cols)
-        return table.slice(row["row_start"] - first, row["n_samples"])
+        starts = self._group_starts(row["file"])
+        first = int(np.searchsorted(starts, row["row_start"], side="right")) - 1
+        last = int(np.searchsorted(starts, row["row_stop"], side="left"))
+        table = pf.read_row_groups(list(range(first, last)), columns=cols)
+        return table.slice(row["row_start"] - int(starts[first]), row["n_samples"])
+
+    def _group_starts(self, rel: str) -> np.ndarray:
+        """First row of each row group of a data file (cached)."""
+        if rel not in self._starts:
+            meta = self._parquet(rel).metadata
+            sizes = [meta.row_group(g).num_rows for g in range(meta.num_row_groups)]
+            self._starts[rel] = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+        return self._starts[rel]
 
     def read_trial(self, trial_id: int, channels: list[str] | str | None = None) -> pd.DataFrame:
         """One trial as a DataFrame (``t`` + channels; nulls become NaN)."""
