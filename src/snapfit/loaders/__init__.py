@@ -1,1 +1,44 @@
-"""snapfit.loaders."""
+"""Open datasets (by path or registered name), cut windows, split by trial, normalise.
+
+``open(name_or_path)``: an existing directory opens directly; anything else is
+looked up in the dataset registry and fetched (cached) by
+``snapfit.loaders.download.fetch``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from snapfit.dataset.reader import Dataset
+from snapfit.errors import SnapfitError
+from snapfit.loaders.normalize import Normalizer
+from snapfit.loaders.splits import SplitSpec, split_trials
+from snapfit.loaders.windows import Protocol, WindowSet, build_windows, window_index
+
+
+def open(name_or_path: str | Path) -> Dataset:  # noqa: A001 - the documented API name
+    p = Path(name_or_path).expanduser()
+    if p.exists() or isinstance(name_or_path, Path) or "/" in str(name_or_path):
+        if not p.exists():
+            raise SnapfitError("no such dataset directory", p)
+        return Dataset(p)
+    try:
+        from snapfit.loaders.download import fetch
+    except ImportError:
+        raise SnapfitError(
+            f"{name_or_path!r} is not a directory and dataset download is not available"
+        ) from None
+    return Dataset(fetch(str(name_or_path)))
+
+
+__all__ = [
+    "Dataset",
+    "Normalizer",
+    "Protocol",
+    "SplitSpec",
+    "WindowSet",
+    "build_windows",
+    "open",
+    "split_trials",
+    "window_index",
+]

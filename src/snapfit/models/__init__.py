@@ -1,1 +1,78 @@
-"""snapfit.models."""
+"""Model zoo: one registry, one interface (fit / predict_proba / threshold / save / load).
+
+>>> det = snapfit.models.get("snapnet", d_h=32)
+>>> det.fit(train_windows, val_windows)
+>>> det.save("ck"); det2 = snapfit.models.load("ck")
+>>> sd = snapfit.models.StreamingDetector(det2, refractory_s=1.0)
+>>> out = sd.step(sample)  # out.p, out.event, out.latency_s
+
+A new model is one file with a ``Detector`` subclass registered below (or via
+``register``) plus ``conf/model/<name>.yaml``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from snapfit.errors import SnapfitError
+from snapfit.models.base import CHECKPOINT_FORMAT, Detector, TorchDetector, TrainConfig
+from snapfit.models.cnn1d import CNN1D
+from snapfit.models.rrnn import RRNN
+from snapfit.models.snapnet import SnapNet, SnapNetNoAttention, SnapNetNoCNN, SnapNetNoGRU
+from snapfit.models.streaming import StepResult, StreamingDetector
+from snapfit.models.svm import SVMDetector
+
+REGISTRY: dict[str, type[Detector]] = {}
+
+
+def register(cls: type[Detector]) -> type[Detector]:
+    REGISTRY[cls.name] = cls
+    return cls
+
+
+for _cls in (CNN1D, SnapNet, SnapNetNoAttention, SnapNetNoGRU, SnapNetNoCNN, SVMDetector, RRNN):
+    register(_cls)
+
+
+def names() -> list[str]:
+    return list(REGISTRY)
+
+
+def get(name: str, **hparams: Any) -> Detector:
+    """An unfitted detector of registry ``name``."""
+    if name not in REGISTRY:
+        raise SnapfitError(f"unknown model {name!r} (registered: {', '.join(REGISTRY)})")
+    return REGISTRY[name](**hparams)
+
+
+def load(checkpoint_dir: str | Path) -> Detector:
+    """A detector from a checkpoint written by ``Detector.save``."""
+    d = Path(checkpoint_dir)
+    cfg_path = d / "config.json"
+    if not cfg_path.is_file():
+        raise SnapfitError("not a model checkpoint (no config.json)", d)
+    try:
+        cfg = json.loads(cfg_path.read_text())
+    except (OSError, json.JSONDecodeError) as e:
+        raise SnapfitError(f"unreadable ({e})", cfg_path) from None
+    if cfg.get("format") != CHECKPOINT_FORMAT:
+        raise SnapfitError(f"unknown checkpoint format {cfg.get('format')!r}", cfg_path)
+    if cfg.get("name") not in REGISTRY:
+        raise SnapfitError(f"checkpoint of unknown model {cfg.get('name')!r}", cfg_path)
+    return REGISTRY[cfg["name"]].from_config(cfg, d)
+
+
+__all__ = [
+    "REGISTRY",
+    "Detector",
+    "StepResult",
+    "StreamingDetector",
+    "TorchDetector",
+    "TrainConfig",
+    "get",
+    "load",
+    "names",
+    "register",
+]

@@ -1,0 +1,2 @@
+# channels of modality accelerometer (from the dataset's channel table)
+name: accelerometer

@@ -1,0 +1,2 @@
+# channels of modality joint_effort (from the dataset's channel table)
+name: joint_effort

@@ -1,0 +1,2 @@
+# channels of modality load_shear (from the dataset's channel table)
+name: load_shear

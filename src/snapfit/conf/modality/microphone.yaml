@@ -1,0 +1,2 @@
+# channels of modality microphone (from the dataset's channel table)
+name: microphone

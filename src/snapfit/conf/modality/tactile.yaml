@@ -1,0 +1,2 @@
+# channels of modality tactile (from the dataset's channel table)
+name: tactile

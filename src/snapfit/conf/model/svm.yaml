@@ -1,0 +1,5 @@
+# SVM baseline (Doltsinis et al. 2019), reconstructed: window features + RBF SVC
+name: svm
+C: 1.0
+gamma: scale
+max_train: 4000   # SVC is quadratic in N: positives kept, negatives subsampled

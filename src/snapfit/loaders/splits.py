@@ -1,0 +1,111 @@
+"""Trial-level splits: every window of a trial lands in the same split.
+
+* ``random``: 80/10/10 stratified by part. ``seed: null`` uses the split column
+  stored with the dataset (written by the store with the same rule); an integer
+  seed redraws it with the store's own rule (``assign_splits``).
+* ``kfold``: ``k`` folds stratified by part; fold ``fold`` is the test set, a
+  stratified ``val_fraction`` of the rest is validation.
+* ``lopo``: leave one part out (test = all trials of ``part``).
+* ``cross_robot``: train/val on ``train_robot``, test on ``test_robot``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+
+from snapfit.dataset.store import assign_splits
+from snapfit.errors import SnapfitError
+
+KINDS = ("random", "kfold", "lopo", "cross_robot")
+
+
+@dataclass(frozen=True)
+class SplitSpec:
+    name: str = "random"
+    seed: int | None = None
+    k: int = 5
+    fold: int = 0
+    part: str | None = None
+    train_robot: str = "fr3"
+    test_robot: str = "heal"
+    val_fraction: float = 0.1
+
+    @classmethod
+    def from_config(cls, node: Any) -> SplitSpec:
+        d = dict(node)
+        unknown = sorted(set(d) - set(cls.__dataclass_fields__))
+        if unknown:
+            raise SnapfitError(f"unknown split keys {unknown}")
+        spec = cls(**d)
+        if spec.name not in KINDS:
+            raise SnapfitError(f"unknown split {spec.name!r} (choose from {KINDS})")
+        return spec
+
+
+def _per_part_permutation(trials: pd.DataFrame, seed: int) -> list[np.ndarray]:
+    """For each part (sorted), its trial ids in a seeded random order."""
+    out = []
+    for part in sorted(trials["part"].unique()):
+        ids = np.sort(trials.loc[trials["part"] == part, "trial_id"].to_numpy())
+        rng = np.random.default_rng([seed, sum(map(ord, part)), 11])
+        out.append(ids[rng.permutation(len(ids))])
+    return out
+
+
+def _carve_val(trials: pd.DataFrame, ids: np.ndarray, frac: float, seed: int) -> np.ndarray:
+    sub = trials[trials["trial_id"].isin(ids)]
+    val = [p[: int(round(frac * len(p)))] for p in _per_part_permutation(sub, seed + 1)]
+    return np.concatenate(val) if val else np.empty(0, np.int64)
+
+
+def split_trials(trials: pd.DataFrame, spec: SplitSpec) -> dict[str, np.ndarray]:
+    """Trial ids of ``train``, ``val`` and ``test`` (sorted, disjoint)."""
+    all_ids = trials["trial_id"].to_numpy()
+    seed = 0 if spec.seed is None else int(spec.seed)
+    if spec.name == "random":
+        if spec.seed is None:
+            col = trials["split"].to_numpy()
+        else:
+            table = pa.table(
+                {
+                    "trial_id": all_ids,
+                    "part": trials["part"].to_numpy(),
+                    "split": [""] * len(all_ids),
+                }
+            )
+            col = np.asarray(assign_splits(table, seed))
+        out = {s: all_ids[col == s] for s in ("train", "val", "test")}
+    else:
+        if spec.name == "kfold":
+            if not 0 <= spec.fold < spec.k:
+                raise SnapfitError(f"kfold: fold must be in 0..{spec.k - 1}, got {spec.fold}")
+            test = np.concatenate(
+                [p[spec.fold :: spec.k] for p in _per_part_permutation(trials, seed)]
+            )
+        elif spec.name == "lopo":
+            parts = sorted(trials["part"].unique())
+            if spec.part not in parts:
+                raise SnapfitError(f"lopo: part must be one of {parts}, got {spec.part!r}")
+            test = all_ids[trials["part"].to_numpy() == spec.part]
+        else:
+            robots = trials["robot"].to_numpy()
+            for r in (spec.train_robot, spec.test_robot):
+                if r not in set(robots):
+                    raise SnapfitError(
+                        f"cross_robot: no trials of robot {r!r} (dataset has {sorted(set(robots))})"
+                    )
+            test = all_ids[robots == spec.test_robot]
+            all_ids = all_ids[robots == spec.train_robot]
+        rest = np.setdiff1d(all_ids, test)
+        val = _carve_val(trials, rest, spec.val_fraction, seed)
+        out = {"train": np.setdiff1d(rest, val), "val": val, "test": test}
+    out = {k: np.sort(v.astype(np.int64)) for k, v in out.items()}
+    for k, v in out.items():
+        if len(v) == 0:
+            raise SnapfitError(f"split {spec.name!r} leaves the {k} set empty")
+    return out

@@ -1,0 +1,258 @@
+"""Sliding windows over trials, labelled by protocol, as strided views.
+
+A :class:`WindowSet` keeps every trial's samples of the chosen channels in one
+contiguous ``data[n_rows, C]`` float32 array and describes each window by the
+row where it starts. ``sliding_window_view`` turns that array into a view of all
+possible windows, so selecting windows never copies per window; a batch is only
+materialised when a model asks for it (``set.batch(idx)``).
+
+Labelling rules (sample index ``s`` = snap onset, window rows ``[a, a+T)``,
+``end = a + T - 1``):
+
+* ``segmented`` (the paper's offline protocol): a window is positive when it
+  holds the whole transient ``[s - pre, s + transient)``; positive starts are
+  taken every ``pos_stride`` rows over all such placements. Negatives are
+  windows at least ``guard`` rows clear of every transient, taken every
+  ``neg_stride`` rows and then thinned (seeded) to at most ``neg_per_trial``.
+  Windows that cut a transient are left out: they are neither clean positives
+  nor clean negatives.
+* ``streaming``: every window at stride 1. Positive when some onset satisfies
+  ``lag_min <= end - s <= lag_max``, i.e. the onset lies in the window's most
+  recent ``lag_max`` rows and has been visible for at least ``lag_min`` rows.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from numpy.lib.stride_tricks import sliding_window_view
+
+from snapfit.errors import SnapfitError
+
+PROTOCOLS = ("segmented", "streaming")
+
+
+@dataclass(frozen=True)
+class Protocol:
+    """How windows are cut and labelled. Times in seconds, converted with the sample rate."""
+
+    name: str = "segmented"
+    window: int = 50  # T samples (500 ms at 100 Hz, the paper's)
+    # segmented
+    pre_s: float = 0.05  # samples before onset a positive must include
+    transient_s: float = 0.25  # samples after onset a positive must include
+    pos_stride: int = 2
+    neg_stride: int = 5
+    guard_s: float = 0.1  # clearance of negatives from any transient
+    neg_per_trial: int | None = 40
+    # streaming
+    lag_min_s: float = 0.0
+    lag_max_s: float = 0.25
+    stride: int = 1
+
+    def __post_init__(self) -> None:
+        if self.name not in PROTOCOLS:
+            raise SnapfitError(f"unknown protocol {self.name!r} (choose from {PROTOCOLS})")
+        if self.window < 4:
+            raise SnapfitError(f"window must be at least 4 samples, got {self.window}")
+
+    @classmethod
+    def from_config(cls, node: Any) -> Protocol:
+        d = dict(node)
+        known = set(cls.__dataclass_fields__)
+        unknown = sorted(set(d) - known)
+        if unknown:
+            raise SnapfitError(f"unknown protocol keys {unknown} (known: {sorted(known)})")
+        return cls(**d)
+
+
+def onset_rows(snap_times: Any, rate_hz: float) -> np.ndarray:
+    times = [] if snap_times is None else list(snap_times)
+    return np.round(np.asarray(times, np.float64) * rate_hz).astype(np.int64)
+
+
+def label_trial(
+    n: int, onsets: np.ndarray, proto: Protocol, rate_hz: float, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
+    """Window starts (within the trial) and labels for one trial of ``n`` rows."""
+    T = proto.window
+    if n < T:
+        return np.empty(0, np.int64), np.empty(0, np.int8)
+    last = n - T  # last valid start
+    if proto.name == "streaming":
+        starts = np.arange(0, last + 1, proto.stride, dtype=np.int64)
+        end = starts + T - 1
+        lo, hi = round(proto.lag_min_s * rate_hz), round(proto.lag_max_s * rate_hz)
+        if hi > T - 1:
+            raise SnapfitError(f"lag_max_s ({proto.lag_max_s}) must lie inside the window")
+        lab = np.zeros(len(starts), np.int8)
+        for s in onsets:
+            lag = end - s
+            lab[(lag >= lo) & (lag <= hi)] = 1
+        return starts, lab
+    pre, post = round(proto.pre_s * rate_hz), round(proto.transient_s * rate_hz)
+    guard = round(proto.guard_s * rate_hz)
+    if pre + post > T:
+        raise SnapfitError(
+            f"segmented: pre_s + transient_s ({pre + post} samples) exceed the window ({T})"
+        )
+    pos: list[np.ndarray] = []
+    clear = np.ones(last + 1, bool)  # starts whose window is clear of every transient
+    all_starts = np.arange(last + 1)
+    for s in onsets:
+        a_min, a_max = max(s + post - T, 0), min(s - pre, last)
+        if a_min <= a_max:
+            pos.append(np.arange(a_min, a_max + 1, proto.pos_stride))
+        # window [a, a+T) overlaps [s - pre - guard, s + post + guard) -> not clear
+        clear &= (all_starts + T <= s - pre - guard) | (all_starts >= s + post + guard)
+    negs = all_starts[clear][:: proto.neg_stride]
+    if proto.neg_per_trial is not None and len(negs) > proto.neg_per_trial:
+        negs = np.sort(rng.choice(negs, proto.neg_per_trial, replace=False))
+    p = np.unique(np.concatenate(pos)) if pos else np.empty(0, np.int64)
+    starts = np.concatenate([p, negs]).astype(np.int64)
+    lab = np.concatenate([np.ones(len(p), np.int8), np.zeros(len(negs), np.int8)])
+    order = np.argsort(starts, kind="stable")
+    return starts[order], lab[order]
+
+
+def window_index(
+    trials: pd.DataFrame, proto: Protocol, rate_hz: float, seed: int = 0
+) -> pd.DataFrame:
+    """Windows of the given trials from metadata alone: trial_id, start, label, end_t, part.
+
+    No samples are read, so the torch Dataset can index a dataset larger than RAM.
+    """
+    rows: list[pd.DataFrame] = []
+    for tid, n, snaps, part in zip(
+        trials["trial_id"], trials["n_samples"], trials["snap_times"], trials["part"], strict=True
+    ):
+        rng = np.random.default_rng([seed, int(tid)])
+        starts, lab = label_trial(int(n), onset_rows(snaps, rate_hz), proto, rate_hz, rng)
+        rows.append(
+            pd.DataFrame(
+                {"trial_id": np.full(len(starts), tid, np.int64), "start": starts, "label": lab}
+            ).assign(part=part)
+        )
+    if not rows:
+        return pd.DataFrame({"trial_id": [], "start": [], "label": [], "part": []})
+    return pd.concat(rows, ignore_index=True)
+
+
+@dataclass
+class WindowSet:
+    """Windows over one split: ``data`` rows of all its trials, window start rows, labels.
+
+    ``x`` is a strided view ``[N_possible, T, C]`` over ``data``; ``windows()``
+    selects this set's windows (a copy only of what is asked for).
+    """
+
+    data: np.ndarray  # [rows, C] float32, trials concatenated
+    starts: np.ndarray  # [N] int64 row of each window's first sample in ``data``
+    labels: np.ndarray  # [N] int8
+    trial_ids: np.ndarray  # [N] int64
+    window: int
+    channels: list[str]
+    trial_rows: dict[int, tuple[int, int]] = field(default_factory=dict)  # id -> (row0, n)
+    trials: pd.DataFrame | None = None  # the metadata of the trials in this set
+
+    def __len__(self) -> int:
+        return len(self.starts)
+
+    @property
+    def view(self) -> np.ndarray:
+        # sliding_window_view puts the window axis last: [rows-T+1, C, T] -> [.., T, C]
+        return sliding_window_view(self.data, self.window, axis=0).transpose(0, 2, 1)
+
+    def batch(self, idx: np.ndarray | slice) -> np.ndarray:
+        """Windows ``idx`` as a new float32 array [n, T, C]."""
+        return np.ascontiguousarray(self.view[self.starts[idx]])
+
+    def windows(self) -> np.ndarray:
+        return self.batch(slice(None))
+
+    @property
+    def positives(self) -> int:
+        return int(self.labels.sum())
+
+    def with_data(self, data: np.ndarray) -> WindowSet:
+        """The same windows over transformed rows (e.g. normalised)."""
+        return WindowSet(
+            data,
+            self.starts,
+            self.labels,
+            self.trial_ids,
+            self.window,
+            self.channels,
+            self.trial_rows,
+            self.trials,
+        )
+
+    def subset(self, keep: np.ndarray) -> WindowSet:
+        return WindowSet(
+            self.data,
+            self.starts[keep],
+            self.labels[keep],
+            self.trial_ids[keep],
+            self.window,
+            self.channels,
+            self.trial_rows,
+            self.trials,
+        )
+
+    def trial(self, trial_id: int) -> np.ndarray:
+        r0, n = self.trial_rows[int(trial_id)]
+        return self.data[r0 : r0 + n]
+
+
+def read_rows(ds: Any, trial_ids: list[int], channels: list[str]) -> tuple[np.ndarray, dict]:
+    """Concatenate the trials' samples of ``channels`` (float32, nulls as NaN)."""
+    parts, rows, r0 = [], {}, 0
+    for tid in trial_ids:
+        _, x, _ = ds.read_arrays(int(tid), channels)
+        parts.append(x)
+        rows[int(tid)] = (r0, len(x))
+        r0 += len(x)
+    data = np.concatenate(parts) if parts else np.empty((0, len(channels)), np.float32)
+    return data, rows
+
+
+def build_windows(
+    ds: Any,
+    trials: pd.DataFrame,
+    channels: list[str],
+    proto: Protocol,
+    seed: int = 0,
+    max_windows: int | None = None,
+) -> WindowSet:
+    """Read the trials once and cut their windows (``max_windows`` thins negatives, seeded)."""
+    trials = trials.reset_index(drop=True).sort_values("trial_id")
+    ids = [int(t) for t in trials["trial_id"]]
+    data, rows = read_rows(ds, ids, channels)
+    idx = window_index(trials, proto, ds.sample_rate_hz, seed)
+    offset = np.array([rows[int(t)][0] for t in idx["trial_id"]], np.int64)
+    ws = WindowSet(
+        data,
+        idx["start"].to_numpy(np.int64) + offset,
+        idx["label"].to_numpy(np.int8),
+        idx["trial_id"].to_numpy(np.int64),
+        proto.window,
+        list(channels),
+        rows,
+        trials,
+    )
+    if max_windows is not None and len(ws) > max_windows:
+        ws = ws.subset(thin_negatives(ws.labels, max_windows, seed))
+    return ws
+
+
+def thin_negatives(labels: np.ndarray, max_windows: int, seed: int) -> np.ndarray:
+    """Indices keeping every positive and a seeded sample of negatives, total <= max_windows."""
+    pos = np.flatnonzero(labels == 1)
+    neg = np.flatnonzero(labels == 0)
+    n_neg = max(max_windows - len(pos), 0)
+    rng = np.random.default_rng([seed, 7])
+    keep_neg = rng.choice(neg, min(n_neg, len(neg)), replace=False)
+    return np.sort(np.concatenate([pos, keep_neg]))

@@ -1,0 +1,292 @@
+"""The one detector interface, and the shared torch training loop.
+
+A detector takes RAW windows ``[N, T, C]`` (channels in ``.channels`` order) and
+owns everything needed to score them: the z-score normaliser fitted on the
+training split, its parameters, and the threshold calibrated on validation.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import time
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+import torch
+from torch import nn
+
+from snapfit.errors import SnapfitError
+from snapfit.loaders.normalize import Normalizer
+from snapfit.loaders.windows import WindowSet
+from snapfit.models.calibration import sweep_threshold
+from snapfit.models.focal import focal_loss
+
+CHECKPOINT_FORMAT = "snapfit-model/1"
+
+
+@dataclass
+class TrainConfig:
+    epochs: int = 60
+    batch_size: int = 64
+    lr: float = 1e-3
+    patience: int = 10  # epochs without a better validation F1 before stopping
+    seed: int = 0
+    threads: int = 1
+    focal_alpha: float = 0.25
+    focal_gamma: float = 2.0
+    max_windows: int | None = None  # cap on training windows (negatives thinned)
+    progress: bool = True
+    eval_batch: int = 1024
+
+    @classmethod
+    def from_config(cls, node: Any) -> TrainConfig:
+        d = dict(node or {})
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(d) - known)
+        if unknown:
+            raise SnapfitError(f"unknown train keys {unknown} (known: {sorted(known)})")
+        return cls(**d)
+
+
+class Detector:
+    """Base class. Subclasses set ``name`` and implement ``_fit_normed`` /
+    ``_proba_normed`` plus their own state save/load."""
+
+    name: ClassVar[str] = ""
+    defaults: ClassVar[dict[str, Any]] = {}
+
+    def __init__(self, **hparams: Any) -> None:
+        unknown = sorted(set(hparams) - set(self.defaults))
+        if unknown:
+            raise SnapfitError(
+                f"model {self.name!r}: unknown hyperparameters {unknown} "
+                f"(known: {sorted(self.defaults)})"
+            )
+        self.hparams: dict[str, Any] = {**self.defaults, **hparams}
+        self.channels: list[str] = []
+        self.window: int = 0
+        self.normalizer: Normalizer | None = None
+        self.threshold: float = 0.5
+        self.meta: dict[str, Any] = {}  # free-form provenance saved with the checkpoint
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(channels={len(self.channels)}, T={self.window})"
+
+    # -- input checks ------------------------------------------------------------
+    def check_windows(self, windows: Any) -> np.ndarray:
+        x = np.asarray(windows, dtype=np.float32)
+        if not self.channels:
+            raise SnapfitError(f"model {self.name!r} is not fitted or loaded yet")
+        want = (self.window, len(self.channels))
+        if x.ndim != 3 or x.shape[1:] != want:
+            raise SnapfitError(
+                f"model {self.name!r} expects windows [N, {want[0]}, {want[1]}] "
+                f"(T={want[0]} samples of channels {self.channels}), got shape {list(x.shape)}"
+            )
+        return x
+
+    # -- public API --------------------------------------------------------------
+    def fit(
+        self,
+        train: WindowSet,
+        val: WindowSet,
+        cfg: TrainConfig | None = None,
+        test: WindowSet | None = None,
+    ) -> list[dict]:
+        """Fit normaliser (train rows only), parameters, and tau on ``val``.
+
+        Returns the per-epoch history (val F1 and, when ``test`` is given, test F1)."""
+        cfg = cfg or TrainConfig()
+        if len(train) == 0 or train.positives == 0:
+            raise SnapfitError(f"training split has {len(train)} windows and no positives")
+        self.channels, self.window = list(train.channels), int(train.window)
+        self.normalizer = Normalizer.fit(train.data, self.channels)
+        norm = self.normalizer
+        z = [None if s is None else s.with_data(norm(s.data)) for s in (train, val, test)]
+        history = self._fit_normed(z[0], z[1], cfg, z[2])
+        p_val = self._proba_normed_set(z[1], cfg.eval_batch)
+        self.threshold, _ = sweep_threshold(z[1].labels, p_val)
+        return history
+
+    def predict_proba(self, windows: Any) -> np.ndarray:
+        """Snap probability per raw window ``[N, T, C]`` -> ``p[N]`` float64."""
+        x = self.check_windows(windows)
+        return self._proba_normed(self.normalizer(x))
+
+    def predict_set(self, ws: WindowSet, batch: int = 4096) -> np.ndarray:
+        """Probabilities for a raw WindowSet, normalising its rows once."""
+        z = ws.with_data(self.normalizer(ws.data))
+        return self._proba_normed_set(z, batch)
+
+    def _proba_normed_set(self, z: WindowSet, batch: int) -> np.ndarray:
+        out = [self._proba_normed(z.batch(slice(i, i + batch))) for i in range(0, len(z), batch)]
+        return np.concatenate(out) if out else np.empty(0)
+
+    def streamer(self) -> Streamer:
+        """Per-sample state machine over normalised samples (subclasses may do better)."""
+        return BufferStreamer(self)
+
+    # -- to implement ----------------------------------------------------------
+    def _fit_normed(
+        self, train: WindowSet, val: WindowSet, cfg: TrainConfig, test: WindowSet | None
+    ) -> list[dict]:
+        raise NotImplementedError
+
+    def _proba_normed(self, z: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def _save_state(self, d: Path) -> None:
+        raise NotImplementedError
+
+    def _load_state(self, d: Path) -> None:
+        raise NotImplementedError
+
+    # -- checkpoints -------------------------------------------------------------
+    def config(self) -> dict[str, Any]:
+        return {
+            "format": CHECKPOINT_FORMAT,
+            "name": self.name,
+            "hparams": self.hparams,
+            "channels": self.channels,
+            "window": self.window,
+            "threshold": self.threshold,
+            "meta": self.meta,
+        }
+
+    def save(self, d: str | Path) -> Path:
+        """Write config.json, normalizer.json and the model's weights into ``d``."""
+        d = Path(d)
+        d.mkdir(parents=True, exist_ok=True)
+        if self.normalizer is None:
+            raise SnapfitError(f"model {self.name!r} is not fitted; nothing to save")
+        self._save_state(d)
+        self.normalizer.save(d / "normalizer.json")
+        (d / "config.json").write_text(json.dumps(self.config(), indent=1, default=str))
+        return d
+
+    @classmethod
+    def from_config(cls, cfg: dict[str, Any], d: Path) -> Detector:
+        det = cls(**cfg["hparams"])
+        det.channels, det.window = list(cfg["channels"]), int(cfg["window"])
+        det.threshold = float(cfg["threshold"])
+        det.meta = dict(cfg.get("meta", {}))
+        det.normalizer = Normalizer.load(d / "normalizer.json")
+        det._load_state(d)
+        return det
+
+
+class Streamer:
+    """Advances a detector by one normalised sample; ``push`` returns p or NaN."""
+
+    def reset(self) -> None:
+        raise NotImplementedError
+
+    def push(self, z: np.ndarray) -> float:
+        raise NotImplementedError
+
+
+class BufferStreamer(Streamer):
+    """Keeps the last T samples and scores the full window each step: exactly the batch
+    computation on the same window (used by models without an incremental form)."""
+
+    def __init__(self, det: Detector) -> None:
+        self.det = det
+        self.buf = np.zeros((2 * det.window, len(det.channels)), np.float32)
+        self.reset()
+
+    def reset(self) -> None:
+        self.n = 0
+
+    def push(self, z: np.ndarray) -> float:
+        T = self.det.window
+        if self.n >= 2 * T:  # slide: keep the last T-1 samples at the front
+            self.buf[: T - 1] = self.buf[self.n - T + 1 : self.n]
+            self.n = T - 1
+        self.buf[self.n] = z
+        self.n += 1
+        if self.n < T:
+            return float("nan")
+        return float(self.det._proba_normed(self.buf[None, self.n - T : self.n])[0])
+
+
+class TorchDetector(Detector):
+    """A detector whose model is an ``nn.Module`` mapping [B, T, C] -> logits [B]."""
+
+    module: nn.Module | None = None
+
+    def build(self) -> nn.Module:
+        raise NotImplementedError
+
+    def _fit_normed(
+        self, train: WindowSet, val: WindowSet, cfg: TrainConfig, test: WindowSet | None
+    ) -> list[dict]:
+        from tqdm import tqdm
+
+        torch.set_num_threads(max(int(cfg.threads), 1))
+        torch.manual_seed(cfg.seed)
+        self.module = self.build()
+        opt = torch.optim.Adam(self.module.parameters(), lr=cfg.lr)
+        gen = np.random.default_rng([cfg.seed, 1])
+        y_all = torch.from_numpy(train.labels.astype(np.float32))
+        best = (-1.0, None, 0)  # (val F1, state, epoch)
+        history: list[dict] = []
+        bar = tqdm(range(cfg.epochs), desc=f"train {self.name}", disable=not cfg.progress)
+        for epoch in bar:
+            t0 = time.perf_counter()
+            self.module.train()
+            order = gen.permutation(len(train))
+            total = 0.0
+            for i in range(0, len(order), cfg.batch_size):
+                idx = order[i : i + cfg.batch_size]
+                xb = torch.from_numpy(train.batch(idx))
+                loss = focal_loss(self.module(xb), y_all[idx], cfg.focal_alpha, cfg.focal_gamma)
+                opt.zero_grad(set_to_none=True)
+                loss.backward()
+                opt.step()
+                total += loss.item() * len(idx)
+            t_train = time.perf_counter() - t0
+            p_val = self._proba_normed_set(val, cfg.eval_batch)
+            tau, f1_val = sweep_threshold(val.labels, p_val)
+            rec = {
+                "epoch": epoch + 1,
+                "train_loss": total / len(order),
+                "val_f1": f1_val,
+                "threshold": tau,
+                "train_s": t_train,
+            }
+            if test is not None:
+                from snapfit.models.metrics import window_metrics
+
+                p_test = self._proba_normed_set(test, cfg.eval_batch)
+                rec["test_f1"] = window_metrics(test.labels, p_test, tau)["f1"]
+            history.append(rec)
+            bar.set_postfix(loss=f"{rec['train_loss']:.4f}", val_f1=f"{f1_val:.3f}")
+            if f1_val > best[0]:
+                best = (f1_val, copy.deepcopy(self.module.state_dict()), epoch)
+            elif epoch - best[2] >= cfg.patience:
+                break
+        if best[1] is not None:
+            self.module.load_state_dict(best[1])
+        self.meta["best_epoch"] = best[2] + 1
+        return history
+
+    @torch.inference_mode()
+    def _proba_normed(self, z: np.ndarray) -> np.ndarray:
+        self.module.eval()
+        logits = self.module(torch.from_numpy(np.ascontiguousarray(z, np.float32)))
+        return torch.sigmoid(logits).double().numpy()
+
+    def _save_state(self, d: Path) -> None:
+        torch.save(self.module.state_dict(), d / "weights.pt")
+
+    def _load_state(self, d: Path) -> None:
+        self.module = self.build()
+        try:
+            state = torch.load(d / "weights.pt", map_location="cpu", weights_only=True)
+            self.module.load_state_dict(state)
+        except (OSError, RuntimeError, KeyError) as e:
+            raise SnapfitError(f"cannot load weights ({str(e).splitlines()[0]})", d) from None
+        self.module.eval()

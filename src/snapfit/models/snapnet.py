@@ -1,0 +1,193 @@
+"""SnapNet (the paper's "Model Architecture") and its Table V ablations.
+
+Per joint n: shared Conv1d(1 -> d_c, kernel k) + ReLU -> GRU(d_c -> d_h), final
+hidden state h_n -> attention across joints (e_n = u^T tanh(W h_n + b), softmax)
+-> head. Defaults follow the authors' public implementation: conv 1->32, k=3,
+GRU 32, head 32->64->1 with dropout 0.2.
+
+The convolution is "valid" (no padding), so window feature t depends only on
+samples inside the window; that is what makes the streaming form exact: a new
+sample yields one new conv output shared by every window containing it, and we
+keep T' = T-k+1 GRU states in flight, one per window still being filled. Each
+step advances all of them by one GRU step (one batched matmul), starts a fresh
+state, and finishes the state that started T'-1 outputs ago — the same numbers
+as running the GRU over that window from h=0.
+
+Ablations: ``attention=False`` (mean over joints), ``gru=False`` (max over time
+of the CNN features), ``cnn=False`` (GRU on the raw normalised velocities).
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from snapfit.errors import SnapfitError
+from snapfit.models.base import Streamer, TorchDetector
+
+
+class SnapNetModule(nn.Module):
+    def __init__(
+        self,
+        d_c: int = 32,
+        kernel: int = 3,
+        d_h: int = 32,
+        d_att: int = 32,
+        head: int = 64,
+        dropout: float = 0.2,
+        cnn: bool = True,
+        gru: bool = True,
+        attention: bool = True,
+    ) -> None:
+        super().__init__()
+        if not (cnn or gru):
+            raise SnapfitError("snapnet needs at least one of the CNN and GRU encoders")
+        self.use_cnn, self.use_gru, self.use_att = cnn, gru, attention
+        self.kernel = kernel if cnn else 1
+        self.conv = nn.Conv1d(1, d_c, kernel) if cnn else None
+        feat = d_c if cnn else 1
+        self.gru = nn.GRU(feat, d_h, batch_first=True) if gru else None
+        emb = d_h if gru else d_c
+        if attention:
+            self.att_w = nn.Linear(emb, d_att)
+            self.att_u = nn.Linear(d_att, 1, bias=False)
+        self.head = nn.Sequential(
+            nn.Linear(emb, head), nn.ReLU(), nn.Dropout(dropout), nn.Linear(head, 1)
+        )
+
+    def embed(self, x: torch.Tensor) -> torch.Tensor:
+        """[B, T, J] -> joint embeddings [B, J, E]."""
+        B, T, J = x.shape
+        s = x.permute(0, 2, 1).reshape(B * J, 1, T)
+        if self.conv is not None:
+            s = F.relu(self.conv(s))  # [BJ, d_c, T']
+        s = s.transpose(1, 2)  # [BJ, T', F]
+        if self.gru is not None:
+            _, h = self.gru(s)
+            e = h[-1]
+        else:
+            e = s.amax(1)
+        return e.reshape(B, J, -1)
+
+    def pool(self, e: torch.Tensor) -> torch.Tensor:
+        if not self.use_att:
+            return e.mean(1)
+        score = self.att_u(torch.tanh(self.att_w(e)))  # [B, J, 1]
+        return (torch.softmax(score, dim=1) * e).sum(1)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.head(self.pool(self.embed(x))).squeeze(-1)
+
+
+class SnapNet(TorchDetector):
+    name: ClassVar[str] = "snapnet"
+    variant: ClassVar[dict[str, bool]] = {}
+    defaults: ClassVar[dict[str, Any]] = {
+        "d_c": 32,
+        "kernel": 3,
+        "d_h": 32,
+        "d_att": 32,
+        "head": 64,
+        "dropout": 0.2,
+    }
+
+    def build(self) -> nn.Module:
+        return SnapNetModule(**self.hparams, **self.variant)
+
+    def streamer(self) -> Streamer:
+        return SnapNetStreamer(self)
+
+
+class SnapNetNoAttention(SnapNet):
+    name = "snapnet_no_attention"
+    variant = {"attention": False}
+
+
+class SnapNetNoGRU(SnapNet):
+    name = "snapnet_no_gru"
+    variant = {"gru": False}
+
+
+class SnapNetNoCNN(SnapNet):
+    name = "snapnet_no_cnn"
+    variant = {"cnn": False}
+
+
+def _sigmoid(x: np.ndarray) -> np.ndarray:
+    return 1.0 / (1.0 + np.exp(-x))
+
+
+class SnapNetStreamer(Streamer):
+    """Exact incremental SnapNet in numpy float32 (see the module docstring)."""
+
+    def __init__(self, det: SnapNet) -> None:
+        m: SnapNetModule = det.module
+        g = {k: v.detach().cpu().numpy().astype(np.float32) for k, v in m.state_dict().items()}
+        self.J, self.T = len(det.channels), det.window
+        self.k = m.kernel
+        self.L = self.T - self.k + 1  # conv outputs per window (T')
+        self.cnn, self.gru, self.att = m.use_cnn, m.use_gru, m.use_att
+        if self.cnn:
+            self.cw = g["conv.weight"][:, 0, :].T.copy()  # [k, d_c]
+            self.cb = g["conv.bias"]
+        if self.gru:
+            self.w_ih, self.w_hh = g["gru.weight_ih_l0"].T.copy(), g["gru.weight_hh_l0"].T.copy()
+            self.b_ih, self.b_hh = g["gru.bias_ih_l0"], g["gru.bias_hh_l0"]
+            self.H = self.b_hh.shape[0] // 3
+        if self.att:
+            self.aw, self.ab = g["att_w.weight"].T.copy(), g["att_w.bias"]
+            self.au = g["att_u.weight"][0]
+        self.h1w, self.h1b = g["head.0.weight"].T.copy(), g["head.0.bias"]
+        self.h2w, self.h2b = g["head.3.weight"][0], g["head.3.bias"][0]
+        self.reset()
+
+    def reset(self) -> None:
+        self.raw = np.zeros((self.k, self.J), np.float32)  # last k samples, oldest first
+        self.n = 0  # samples seen
+        self.m = 0  # conv outputs produced
+        if self.gru:
+            self.hs = np.zeros((self.L, self.J, self.H), np.float32)
+        else:
+            self.feats = np.zeros((self.L, self.J, self.cw.shape[1]), np.float32)
+
+    def push(self, z: np.ndarray) -> float:
+        self.raw[:-1] = self.raw[1:]
+        self.raw[-1] = z
+        self.n += 1
+        if self.n < self.k:
+            return float("nan")
+        # one new conv output per joint: c[J, F]
+        raw = self.raw
+        c = np.maximum(raw.T @ self.cw + self.cb, 0.0) if self.cnn else raw[-1][:, None]
+        m, L = self.m, self.L
+        self.m += 1
+        if self.gru:
+            hs = self.hs
+            hs[m % L] = 0.0  # the window whose first conv output is c starts here
+            gi = c @ self.w_ih + self.b_ih  # [J, 3H], shared by all windows in flight
+            gh = hs @ self.w_hh + self.b_hh  # [L, J, 3H]
+            H = self.H
+            r = _sigmoid(gi[:, :H] + gh[..., :H])
+            u = _sigmoid(gi[:, H : 2 * H] + gh[..., H : 2 * H])
+            cand = np.tanh(gi[:, 2 * H :] + r * gh[..., 2 * H :])
+            hs[:] = (1.0 - u) * cand + u * hs
+            if m < L - 1:
+                return float("nan")
+            e = hs[(m + 1) % L]  # the state that has now consumed L outputs
+        else:
+            self.feats[m % L] = c
+            if m < L - 1:
+                return float("nan")
+            e = self.feats.max(0)
+        if self.att:
+            s = np.tanh(e @ self.aw + self.ab) @ self.au  # [J]
+            w = np.exp(s - s.max())
+            pooled = (w / w.sum()) @ e
+        else:
+            pooled = e.mean(0)
+        hid = np.maximum(pooled @ self.h1w + self.h1b, 0.0)
+        return float(_sigmoid(np.float64(hid @ self.h2w + self.h2b)))

@@ -1,0 +1,159 @@
+"""``snapfit train``: cut windows, fit a detector, calibrate tau, evaluate, write results.
+
+``run(cfg, out_dir)`` is the in-process entry the benchmark calls from each hydra
+job; ``main(cfg)`` is the CLI command. Outputs (written to temp names, then renamed):
+``out_dir/metrics.json`` and ``out_dir/checkpoint/``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import shutil
+import time
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+from snapfit.errors import SnapfitError
+from snapfit.loaders import Protocol, SplitSpec, build_windows, split_trials
+from snapfit.loaders import open as open_dataset
+from snapfit.models import get
+from snapfit.models.base import TrainConfig
+from snapfit.models.evaluate import evaluate
+
+
+def _node(cfg: Any, key: str) -> dict[str, Any]:
+    v = cfg.get(key) if hasattr(cfg, "get") else None
+    if v is None:
+        return {}
+    return OmegaConf.to_container(v, resolve=True) if isinstance(v, DictConfig) else dict(v)
+
+
+def model_spec(cfg: Any) -> tuple[str, dict[str, Any]]:
+    node = _node(cfg, "model")
+    name = node.pop("name", None)
+    node.pop("_target_", None)
+    if not name:
+        raise SnapfitError("config lacks model.name")
+    return str(name), node
+
+
+def prepare(cfg: Any) -> dict[str, Any]:
+    """Dataset, channels, protocol, split and the three WindowSets a run needs."""
+    ds = open_dataset(str(cfg.dataset))
+    modality = _node(cfg, "modality").get("name", "joint_velocity")
+    channels = _node(cfg, "modality").get("channels") or ds.modality_channels(modality)
+    proto = Protocol.from_config(_node(cfg, "protocol"))
+    spec = SplitSpec.from_config(_node(cfg, "split"))
+    tcfg = TrainConfig.from_config(_node(cfg, "train"))
+    ids = split_trials(ds.trials, spec)
+    sets = {}
+    for k, v in ids.items():
+        cap = tcfg.max_windows if k == "train" else None
+        sets[k] = build_windows(ds, ds.trials.loc[v], channels, proto, tcfg.seed, cap)
+    return {
+        "dataset": ds,
+        "modality": modality,
+        "channels": list(channels),
+        "protocol": proto,
+        "split": spec,
+        "train": tcfg,
+        "ids": ids,
+        "sets": sets,
+    }
+
+
+def _write_atomic_dir(src: Path, dst: Path) -> None:
+    if dst.exists():
+        old = dst.with_name(f".{dst.name}.old-{os.getpid()}")
+        os.replace(dst, old)
+        os.replace(src, dst)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.replace(src, dst)
+
+
+def write_json_atomic(path: Path, obj: Any) -> None:
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp.write_text(json.dumps(obj, indent=1, default=str, allow_nan=False))
+    os.replace(tmp, path)
+
+
+def _clean(obj: Any) -> Any:
+    """NaN/inf -> None so metrics.json is strict JSON."""
+    if isinstance(obj, float):
+        return obj if obj == obj and abs(obj) != float("inf") else None
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_clean(v) for v in obj]
+    return obj
+
+
+def run(cfg: Any, out_dir: Path) -> dict[str, Any]:
+    """Train and evaluate one configuration; write metrics.json + checkpoint/ in out_dir."""
+    out_dir = Path(out_dir)
+    t0 = time.perf_counter()
+    prep = prepare(cfg)
+    sets, tcfg = prep["sets"], prep["train"]
+    t_windows = time.perf_counter() - t0
+    name, hparams = model_spec(cfg)
+    det = get(name, **hparams)
+    det.meta.update(
+        modality=prep["modality"],
+        protocol=vars(prep["protocol"]),
+        dataset=str(prep["dataset"].path),
+    )
+    t1 = time.perf_counter()
+    history = det.fit(sets["train"], sets["val"], tcfg, test=sets["test"])
+    t_fit = time.perf_counter() - t1
+    result = evaluate(det, sets["test"], _node(cfg, "event"), prep["dataset"].sample_rate_hz)
+    epochs = [h for h in history if "train_s" in h]
+    result["history"] = history
+    result["counts"] = {
+        k: {"trials": len(prep["ids"][k]), "windows": len(s), "positives": s.positives}
+        for k, s in sets.items()
+    }
+    result["config"] = (
+        OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else cfg
+    )
+    result["model"] = {"name": name, "hparams": det.hparams, "channels": det.channels}
+    result["timing"].update(
+        windows_s=t_windows,
+        fit_s=t_fit,
+        epochs=len(epochs),
+        best_epoch=det.meta.get("best_epoch"),
+        train_s_per_epoch=sum(h["train_s"] for h in epochs) / max(len(epochs), 1),
+        total_s=time.perf_counter() - t0,
+        threads=tcfg.threads,
+        host=platform.node(),
+        load_avg=list(os.getloadavg()),
+    )
+    result = _clean(result)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    tmp_ck = out_dir / f".checkpoint.tmp-{os.getpid()}"
+    shutil.rmtree(tmp_ck, ignore_errors=True)
+    det.save(tmp_ck)
+    _write_atomic_dir(tmp_ck, out_dir / "checkpoint")
+    write_json_atomic(out_dir / "metrics.json", result)
+    return result
+
+
+def summary_line(result: dict[str, Any]) -> str:
+    w, e = result["window"], result["event"]
+    return (
+        f"F1 {w['f1']:.4f}  acc {w['accuracy']:.4f}  P {w['precision']:.4f}  R {w['recall']:.4f}  "
+        f"TP {w['tp']} TN {w['tn']} FP {w['fp']} FN {w['fn']}  tau {w['threshold']:.3f}  |  "
+        f"events {e['trials_detected']} trials, {e['false_alarms_per_min']:.2f} FA/min"
+    )
+
+
+def main(cfg: DictConfig) -> dict[str, Any]:
+    out = Path(str(cfg.out))
+    result = run(cfg, out)
+    print(f"{result['model']['name']} on {cfg.dataset}: {summary_line(result)}")
+    print(f"wrote {out / 'metrics.json'} and {out / 'checkpoint'}")
+    return result
