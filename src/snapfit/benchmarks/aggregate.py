@@ -1,0 +1,126 @@
+"""``snapfit bench aggregate dir=SWEEP`` — rebuild tables/ and plots/ from a sweep directory.
+
+Works on a finished sweep, a partial one (jobs still running or killed) and a
+tree of sweeps (``snapfit bench preset=...`` puts one per table under one
+root). Jobs that hydra planned (``multirun.yaml``) but that never wrote a
+record appear as ``not started`` rows, so nothing planned is silently missing.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.errors import HydraException
+
+from snapfit.benchmarks import plots
+from snapfit.benchmarks.records import GROUPS, read_records
+from snapfit.benchmarks.tables import SPECS, Record, build, has_rows, results_table, to_markdown
+from snapfit.dataset.atomic import write_bytes_atomic
+from snapfit.errors import SnapfitError
+
+
+def planned_jobs(sweep_dir: Path) -> list[Record]:
+    """The jobs hydra's basic sweeper expands ``multirun.yaml`` into, as placeholder records."""
+    path = sweep_dir / "multirun.yaml"
+    try:
+        conf = yaml.safe_load(path.read_text())
+        hydra = conf["hydra"]
+        params = (hydra.get("sweeper") or {}).get("params") or {}
+        args = [f"{k}={v}" for k, v in params.items()] + list(hydra["overrides"]["task"])
+        parsed = OverridesParser.create().parse_overrides(args)
+        from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+
+        jobs = BasicSweeper.split_arguments(parsed, None)[0]
+    except (OSError, KeyError, TypeError, yaml.YAMLError, HydraException):
+        return []  # not a basic-sweeper multirun we can expand: show what is there
+    base = {g: hydra.get("runtime", {}).get("choices", {}).get(g) for g in GROUPS}
+    out = []
+    for num, job in enumerate(jobs):
+        choices = dict(base)
+        for o in job:
+            key, _, value = o.partition("=")
+            if key.lstrip("+~") in GROUPS:
+                choices[key.lstrip("+~")] = value
+        out.append(
+            {
+                "status": "not started",
+                "choices": choices,
+                "job": {"num": num, "overrides": job},
+                "_rel": (sweep_dir / str(num)).as_posix(),
+            }
+        )
+    return out
+
+
+def collect(root: Path) -> list[Record]:
+    records = read_records(root)
+    seen = {r["_rel"] for r in records}
+    for mr in sorted(root.rglob("multirun.yaml")):
+        for rec in planned_jobs(mr.parent):
+            rel = Path(rec["_rel"]).relative_to(root).as_posix()
+            if rel not in seen:
+                rec["_rel"] = rel
+                records.append(rec)
+    return sorted(records, key=lambda r: _natural_rel(r["_rel"]))
+
+
+def _natural_rel(rel: str) -> tuple:
+    return tuple((0, int(p), "") if p.isdigit() else (1, 0, p) for p in rel.split("/"))
+
+
+def _write(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_bytes_atomic(path, text.encode())
+
+
+def aggregate(root: str | Path, *, quiet: bool = False) -> dict[str, Any]:
+    """Write ``root/tables/*.md|csv`` and ``root/plots/*.png``; return what was written."""
+    root = Path(root)
+    if not root.is_dir():
+        raise SnapfitError("no such sweep directory", root)
+    records = collect(root)
+    if not records:
+        raise SnapfitError("no benchmark job records (result.json) or multirun.yaml found", root)
+    tables_dir, plots_dir = root / "tables", root / "plots"
+    written: dict[str, Any] = {"tables": [], "plots": [], "jobs": len(records)}
+    index = [f"# snapfit bench - {root}", ""]
+
+    ledger = results_table(records)
+    _write(tables_dir / "results.csv", ledger.to_csv(index=False))
+    _write(tables_dir / "results.md", to_markdown(ledger, "All jobs"))
+    written["tables"].append("results")
+    counts = ledger["status"].value_counts().to_dict()
+    written["status"] = counts
+
+    for spec in SPECS:
+        if not has_rows(spec, records):
+            continue
+        df = build(spec, records)
+        note = spec.paper.get("claim")
+        md = to_markdown(df, spec.title, f"Paper: {note}" if note else None)
+        _write(tables_dir / f"{spec.name}.csv", df.to_csv(index=False))
+        _write(tables_dir / f"{spec.name}.md", md)
+        index += [md, ""]
+        written["tables"].append(spec.name)
+        png = None
+        if spec.kind == "window":
+            png = plots.bars(spec, df, plots_dir / f"{spec.name}_f1.png")
+        elif spec.kind == "curve":
+            png = plots.learning_curve(spec, df, plots_dir / f"{spec.name}.png")
+        if png is not None:
+            written["plots"].append(png.name)
+    index += ["### All jobs", "", to_markdown(ledger).rstrip()]
+    _write(tables_dir / "index.md", "\n".join(index) + "\n")
+    if not quiet:
+        status = ", ".join(f"{n} {s}" for s, n in sorted(counts.items()))
+        print(f"bench aggregate: {len(records)} jobs ({status}) -> {tables_dir}", flush=True)
+        print(f"  tables: {', '.join(written['tables'])}", flush=True)
+        print(f"  plots:  {', '.join(written['plots']) or '-'}", flush=True)
+    return written
+
+
+def main(cfg) -> dict[str, Any]:
+    return aggregate(cfg.dir)

@@ -1,0 +1,210 @@
+"""``snapfit bench`` — the paper's tables as hydra multiruns.
+
+Two ways in, both real hydra multiruns:
+
+* ``snapfit bench -m table=sensor_modalities`` (or any hand-written sweep, e.g.
+  ``snapfit bench -m modality=joint_velocity,joint_effort model=cnn1d``): every
+  hydra job trains and evaluates one configuration and writes
+  ``<sweep dir>/<job>/result.json``; the :class:`AggregateCallback` turns the
+  sweep into ``tables/`` and ``plots/`` when the last job ends. A table's sweep
+  lives in ``conf/table/<name>.yaml`` as ``hydra.sweeper.params``.
+* ``snapfit bench preset=quick|paper`` (no ``-m``): runs the preset's tables one
+  after another, each as the ``snapfit bench -m table=<name> ...`` multirun it
+  prints, into ``out/<table>/``, then aggregates ``out/`` and prints the wall time.
+
+A job never raises: an exception becomes a ``status=failed`` record (hydra's
+sweeper would otherwise abort the remaining jobs), so the tables show a failed row.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import os
+import shlex
+import subprocess
+import sys
+import time
+from functools import cache
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
+from omegaconf import DictConfig, OmegaConf
+
+from snapfit.benchmarks.datasets import ensure_dataset
+from snapfit.benchmarks.records import (
+    GROUPS,
+    RECORD_VERSION,
+    cell_key,
+    dataset_fingerprint,
+    error_record,
+    provenance,
+    write_record,
+)
+from snapfit.dataset.atomic import write_json_atomic
+from snapfit.errors import SnapfitError
+
+#: the parts of the bench config a runner sees (the same groups as `snapfit train`)
+RUNNER_KEYS = ("model", "modality", "protocol", "split", "train", "event")
+#: nodes whose defaults come from `snapfit train`'s own config, bench values on top
+TRAIN_DEFAULTS = ("train", "event")
+
+
+def main(cfg: DictConfig) -> dict[str, Any]:
+    if HydraConfig.get().mode == RunMode.MULTIRUN:
+        return run_job(cfg)
+    return run_preset(cfg)
+
+
+# -- one job ----------------------------------------------------------------------------------
+def load_runner(target: str):
+    module, _, func = target.partition(":")
+    try:
+        return getattr(importlib.import_module(module), func)
+    except (ImportError, AttributeError) as e:
+        raise SnapfitError(f"cannot load the benchmark runner {target!r} ({e})") from None
+
+
+@cache
+def _train_defaults() -> DictConfig:
+    text = resources.files("snapfit.conf").joinpath("train.yaml").read_text()
+    return OmegaConf.create(text)
+
+
+def job_config(cfg: DictConfig, dataset: Path) -> dict[str, Any]:
+    """The runner's config: the bench's groups, and `train`/`event` over train.yaml's."""
+    out: dict[str, Any] = {"dataset": str(dataset)}
+    for key in RUNNER_KEYS:
+        node = cfg.get(key)
+        if node is not None:  # resolve here: interpolations point into the bench config
+            node = OmegaConf.to_container(node, resolve=True)
+        if key in TRAIN_DEFAULTS:
+            merged = OmegaConf.merge(_train_defaults().get(key) or {}, node or {})
+            node = OmegaConf.to_container(merged, resolve=True)
+        if node is not None:
+            out[key] = node
+    return out
+
+
+def run_job(cfg: DictConfig) -> dict[str, Any]:
+    hc = HydraConfig.get()
+    job_dir = Path(hc.runtime.output_dir)
+    started = time.time()
+    t0 = time.perf_counter()
+    record: dict[str, Any] = {
+        "record": RECORD_VERSION,
+        "status": "running",
+        "choices": {g: hc.runtime.choices.get(g) for g in GROUPS},
+        "job": {
+            "num": hc.job.num,
+            "overrides": list(hc.overrides.task),
+            "sweep_dir": str(hc.sweep.dir),
+        },
+        "runner": cfg.runner,
+        "provenance": provenance(),
+        "timing": {"started_unix": round(started, 3)},
+    }
+    write_record(job_dir, record)
+    try:
+        dataset = ensure_dataset(cfg)
+        record["dataset"] = dataset_fingerprint(dataset)
+        jcfg = job_config(cfg, dataset)
+        record["config"] = jcfg
+        key = cell_key(cfg.runner, jcfg, record["dataset"]["sha256"])
+        record["cell"] = key
+        reused = _reuse(cfg, key)
+        if reused is not None:
+            record["metrics"], record["reused_from"] = reused["metrics"], reused["from"]
+        else:
+            runner = load_runner(cfg.runner)
+            metrics = runner(OmegaConf.create(jcfg), job_dir / "run")
+            record["metrics"] = _plain(metrics)
+            _remember(cfg, key, record["metrics"], job_dir)
+        record["status"] = "ok"
+    except Exception as e:  # noqa: BLE001 - every failure must become a row, see module doc
+        record["status"] = "failed"
+        record["error"] = error_record(e)
+        print(f"bench job {hc.job.num} failed: {record['error']['message']}", flush=True)
+    record["timing"]["wall_s"] = round(time.perf_counter() - t0, 3)
+    write_record(job_dir, record)
+    return {"status": record["status"], "job": hc.job.num}
+
+
+def _plain(metrics: Any) -> dict[str, Any]:
+    """Runner output as JSON (a DictConfig or numpy scalars become plain values)."""
+    if isinstance(metrics, DictConfig):
+        metrics = OmegaConf.to_container(metrics, resolve=True)
+    return json.loads(json.dumps(metrics, default=lambda o: getattr(o, "item", lambda: str(o))()))
+
+
+def _reuse(cfg: DictConfig, key: str) -> dict[str, Any] | None:
+    """A finished identical job (same runner, config, data and code) from another table."""
+    reuse = cfg.bench.get("reuse")
+    if not reuse:
+        return None
+    path = Path(reuse) / f"{key}.json"
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def _remember(cfg: DictConfig, key: str, metrics: dict[str, Any], job_dir: Path) -> None:
+    reuse = cfg.bench.get("reuse")
+    if reuse:
+        Path(reuse).mkdir(parents=True, exist_ok=True)
+        write_json_atomic(Path(reuse) / f"{key}.json", {"metrics": metrics, "from": str(job_dir)})
+
+
+# -- a preset: every table, each as its own multirun --------------------------------------------
+_NOT_PASSED = {"table", "out", "dataset", "tables"}
+
+
+def table_command(table: str, out: Path, dataset: Path, passthrough: list[str]) -> list[str]:
+    return [
+        "bench",
+        "-m",
+        f"table={table}",
+        f"dataset='{dataset}'",
+        f"hydra.sweep.dir='{out / table}'",
+        f"bench.reuse='{out / '.reuse'}'",
+        *passthrough,
+    ]
+
+
+def run_preset(cfg: DictConfig) -> dict[str, Any]:
+    from snapfit.benchmarks.aggregate import aggregate
+
+    hc = HydraConfig.get()
+    chosen = hc.runtime.choices.get("table")
+    tables = [chosen] if chosen else list(cfg.bench.tables)
+    if not tables:
+        raise SnapfitError("no tables to run: give table=<name> or a preset with bench.tables")
+    out = Path(cfg.out)
+    if out.exists() and any(out.iterdir()):
+        raise SnapfitError("output directory is not empty; give a new out=DIR", out)
+    passthrough = [
+        o for o in hc.overrides.task if o.split("=", 1)[0].lstrip("+~") not in _NOT_PASSED
+    ]
+    t0 = time.perf_counter()
+    load0 = os.getloadavg()[0]
+    dataset = ensure_dataset(cfg)
+    env = dict(os.environ, OMP_NUM_THREADS=str(cfg.bench.threads_per_job))
+    crashed = []
+    for table in tables:
+        args = table_command(table, out, dataset, passthrough)
+        print(f"bench: [{table}] snapfit {' '.join(shlex.quote(a) for a in args)}", flush=True)
+        rc = subprocess.call([sys.executable, "-m", "snapfit.cli", *args], env=env)
+        if rc != 0:
+            crashed.append(f"{table} (exit {rc})")
+            print(f"bench: [{table}] the sweep exited with code {rc}", flush=True)
+    written = aggregate(out)
+    wall = time.perf_counter() - t0
+    print(
+        f"bench: {len(tables)} tables, {written['jobs']} jobs {written['status']} in {wall:.1f} s "
+        f"wall (load avg {load0:.1f} at start, {os.getloadavg()[0]:.1f} at end) -> {out}",
+        flush=True,
+    )
+    if crashed:
+        raise SnapfitError(f"sweeps that did not finish: {', '.join(crashed)}", out)
+    return {"out": str(out), "wall_s": wall, **written}

@@ -1,0 +1,43 @@
+"""Hydra callback of ``snapfit bench``: data ready before the jobs, tables after them.
+
+Registered in ``conf/bench.yaml`` under ``hydra.callbacks``; it runs in the
+process that launches the sweep (on the login node for SLURM), never in a job.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any
+
+from hydra.experimental.callback import Callback
+from omegaconf import DictConfig
+
+from snapfit.errors import SnapfitError
+
+log = logging.getLogger(__name__)
+
+
+class AggregateCallback(Callback):
+    def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        # Synthesise the preset's dataset once here, not in every job (the jobs
+        # would wait on the same lock, but a cluster job should not synthesise).
+        from snapfit.benchmarks.datasets import ensure_dataset
+
+        swept = list(config.hydra.overrides.task) + list(config.hydra.sweeper.get("params") or {})
+        if any(o.split("=", 1)[0].lstrip("+~") == "dataset" for o in swept):
+            return  # each job names its own dataset
+        try:
+            ensure_dataset(config)
+        except SnapfitError as e:
+            # the jobs record the same error as failed rows; the sweep still runs
+            print(f"bench: {e}", flush=True)
+
+    def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+        from snapfit.benchmarks.aggregate import aggregate
+
+        sweep_dir = Path(config.hydra.sweep.dir)
+        try:
+            aggregate(sweep_dir)
+        except SnapfitError as e:
+            print(f"bench: {e}", flush=True)

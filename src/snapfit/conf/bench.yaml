@@ -1,0 +1,43 @@
+# `snapfit bench`: the paper's tables as hydra multiruns (see snapfit/benchmarks/bench.py).
+#   snapfit bench -m table=sensor_modalities          one table, one multirun
+#   snapfit bench -m modality=joint_velocity,tactile  any sweep of the train groups
+#   snapfit bench preset=quick                        every table of the preset, then the wall time
+# The groups are the ones `snapfit train` composes, so a job trains exactly what
+# `snapfit train` would with the same overrides.
+defaults:
+  - _base
+  - _self_
+  - model: cnn1d
+  - modality: joint_velocity
+  - protocol: segmented
+  - split: random
+  - preset: quick
+  - table: null
+  - override hydra/launcher: joblib
+
+# a snapfit dataset directory or registered name; null = the preset's synthetic
+# dataset, synthesised once into $SNAPFIT_CACHE (default ~/.cache/snapfit)
+dataset: null
+# where `snapfit bench preset=...` (no -m) puts one sweep per table, tables/ and plots/
+out: multirun/bench/${now:%Y-%m-%d_%H-%M-%S}
+# "module:function" called as fn(job_config, out_dir) -> metrics dict in every job
+runner: snapfit.models.train:run
+
+# handed to the runner over the defaults of conf/train.yaml's `train:` and `event:`
+# nodes (so a bench job trains what `snapfit train` would); the preset sets the scale
+train:
+  epochs: ${bench.epochs}
+  patience: ${bench.patience}
+  threads: ${bench.threads_per_job}
+  max_windows: ${bench.max_windows}
+  progress: false   # two jobs' progress bars would interleave
+event: {}
+
+hydra:
+  sweep:
+    dir: multirun/bench/${now:%Y-%m-%d_%H-%M-%S}
+  launcher:
+    n_jobs: ${bench.n_jobs}
+  callbacks:
+    aggregate:
+      _target_: snapfit.benchmarks.callback.AggregateCallback

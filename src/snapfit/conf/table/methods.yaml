@@ -1,0 +1,11 @@
+# @package _global_
+# Table IV: SnapNet against the SVM and R-RNN baselines on joint velocity, 80/10/10.
+#   snapfit bench -m table=methods
+defaults:
+  - override /modality: joint_velocity
+  - override /protocol: segmented
+  - override /split: random
+hydra:
+  sweeper:
+    params:
+      model: svm,rrnn,snapnet
