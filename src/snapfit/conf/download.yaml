@@ -1,0 +1,10 @@
+defaults:
+  - _base
+  - _self_
+
+name: null               # registry name; null lists the registry
+registry: null           # extra registry YAML (same format as snapfit/data/datasets.yaml)
+cache_dir: null          # null: $SNAPFIT_CACHE, else $SNAPFIT_DATA, else ~/.cache/snapfit
+force: false             # re-download even if a verified copy is cached
+retries: 3               # attempts per URL (a partial transfer resumes with an HTTP Range request)
+timeout_s: 30.0          # socket timeout per request

@@ -1,0 +1,39 @@
+defaults:
+  - _base
+  - _self_
+
+# exactly one input: a file, a directory, a glob, or a list [a,b]
+mcap: null
+csv: null
+parquet: null
+out: ???                 # dataset directory (created, or appended to)
+
+mapping: paper_fr3       # conf/mapping/<name>.yaml or a YAML file (MCAP only)
+labels: null             # sidecar label file (CSV/JSON: trial, onset_s, source); overrides topic labels
+clock_offsets: null      # {stream: seconds its clock runs ahead}, overrides the mapping's clock_offset_s
+
+split:
+  by: none               # none (one trial) | topic (mapping.trials Bool topic) | gaps | table
+  gap_s: 2.0             # by=gaps: silence on every stream that separates two trials
+  min_trial_s: 0.5       # by=gaps: shorter bursts are not trials
+  table: null            # by=table: CSV/JSON with trial,start_s,stop_s[,part,robot,outcome,...]
+
+resample:
+  max_gap_s: 0.05        # longest dropout bridged by interpolation; longer -> null + flagged
+  cutoff_hz: 40.0        # anti-alias low-pass for streams faster than 150 Hz (grid Nyquist 50 Hz)
+  order: 8               # Butterworth order (zero-phase, applied forward and backward)
+  decimate_above: 1.5    # streams faster than this x 100 Hz are low-passed before sampling
+
+table:                   # CSV / Parquet column names
+  time: t                # seconds, any origin
+  trial: trial           # a long table's trial column (ignored if absent)
+  columns: null          # {channel: column} when columns are not named like channels
+
+# trial metadata when neither a sidecar table nor exported metadata says otherwise
+# (a dict, not top-level keys: `part` and `robot` are config groups of other commands)
+meta:
+  robot: null            # null: the mapping's robot
+  part: null             # null: the mapping's part
+  role: insert
+  outcome_without_snap: no_engagement   # outcome of a trial without a snap label
+first_trial_id: null     # null: 0 for a new dataset, next free id when appending
