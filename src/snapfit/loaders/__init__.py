@@ -16,6 +16,15 @@ from snapfit.loaders.splits import SplitSpec, split_trials
 from snapfit.loaders.windows import Protocol, WindowSet, build_windows, window_index
 
 
+def __getattr__(name: str):
+    # torch is heavy: import the torch Dataset only when asked for
+    if name == "WindowDataset":
+        from snapfit.loaders.torch_data import WindowDataset
+
+        return WindowDataset
+    raise AttributeError(name)
+
+
 def open(name_or_path: str | Path) -> Dataset:  # noqa: A001 - the documented API name
     p = Path(name_or_path).expanduser()
     if p.exists() or isinstance(name_or_path, Path) or "/" in str(name_or_path):
@@ -36,6 +45,7 @@ __all__ = [
     "Normalizer",
     "Protocol",
     "SplitSpec",
+    "WindowDataset",
     "WindowSet",
     "build_windows",
     "open",
