@@ -1,0 +1,102 @@
+"""checkpoint=DIR: streaming p(snap), threshold and detection events beside the ground truth."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from viz_rrdread import recordings
+
+from snapfit.app import check_overrides
+from snapfit.dataset import Dataset, write_dataset
+from snapfit.errors import SnapfitError
+from snapfit.models import StreamingDetector, load
+from snapfit.viz.app import main
+from trialgen import channels, fixture_trials
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    """A fixture dataset and a real checkpoint from a one-epoch `snapfit train` run."""
+    root = tmp_path_factory.mktemp("viz_pred")
+    ds = root / "ds"
+    write_dataset(ds, fixture_trials(30), channels(), trials_per_file=10)
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "snapfit.cli",
+            "train",
+            "model=cnn1d",
+            f"dataset={ds}",
+            f"out={root / 'run'}",
+            "train.epochs=1",
+            "train.progress=false",
+            "train.max_windows=300",
+        ],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "OMP_NUM_THREADS": "1"},
+    )
+    assert run.returncode == 0, run.stderr
+    return ds, root / "run" / "checkpoint"
+
+
+def test_streaming_probability_threshold_and_events(
+    trained: tuple[Path, Path], tmp_path: Path
+) -> None:
+    ds_path, ckpt = trained
+    ds = Dataset(ds_path)
+    trial = 2
+    out = tmp_path / "p.rrd"
+    main(
+        check_overrides(
+            "viz", [f"dataset={ds_path}", f"trial={trial}", f"checkpoint={ckpt}", f"out={out}"]
+        )
+    )
+    ents = recordings(out)[f"trial-{trial}"]
+
+    # recompute what the robot would have seen: the same detector streamed sample by sample
+    det = load(ckpt)
+    t, x, _ = ds.read_arrays(trial, list(det.channels))
+    sd = StreamingDetector(det)
+    p, rows = sd.run(x)
+    valid = np.isfinite(p)
+    assert 0 < valid.sum() < len(t)  # NaN until the first full window
+
+    got = ents["/detector/p"]
+    assert got.rows == int(valid.sum())
+    np.testing.assert_allclose(got.times_s(), t[valid], atol=1e-9)
+    np.testing.assert_allclose(np.ravel(got.columns["Scalars:scalars"]), p[valid], rtol=1e-5)
+    thr = ents["/detector/threshold"]
+    np.testing.assert_allclose(np.ravel(thr.columns["Scalars:scalars"]), [sd.threshold] * 2)
+    snap = ds.meta(trial).snap_times
+    assert ents["/detector/snap_onset/0"].times_ns == [round(snap[0] * 1e9)] * 2
+    events = [float(t[i]) for i in rows]
+    if events:
+        assert ents["/detector/detections"].times_ns == [round(s * 1e9) for s in events]
+        assert ents["/events/detector"].rows == len(events)
+    else:
+        assert "/detector/detections" not in ents
+    # the signals are still all there
+    assert ents["/signals/load_axial"].rows == len(t)
+
+
+def test_missing_checkpoint(trained: tuple[Path, Path], tmp_path: Path) -> None:
+    ds_path, _ = trained
+    with pytest.raises(SnapfitError, match="no config.json"):
+        main(
+            check_overrides(
+                "viz",
+                [
+                    f"dataset={ds_path}",
+                    "trial=1",
+                    f"checkpoint={tmp_path}",
+                    f"out={tmp_path / 'x.rrd'}",
+                ],
+            )
+        )
