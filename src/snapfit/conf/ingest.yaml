@@ -1,6 +1,7 @@
 defaults:
   - _base
   - _self_
+  - mapping: paper_fr3   # conf/mapping/<name>.yaml, a hydra group: mapping.streams.imu.topic=/x works
 
 # exactly one input: a file, a directory, a glob, or a list [a,b]
 mcap: null
@@ -8,7 +9,7 @@ csv: null
 parquet: null
 out: ???                 # dataset directory (created, or appended to)
 
-mapping: paper_fr3       # conf/mapping/<name>.yaml or a YAML file (MCAP only)
+mapping_file: null       # a mapping YAML of your own instead of the group (same format)
 labels: null             # sidecar label file (CSV/JSON: trial, onset_s, source); overrides topic labels
 clock_offsets: null      # {stream: seconds its clock runs ahead}, overrides the mapping's clock_offset_s
 

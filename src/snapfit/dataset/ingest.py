@@ -9,6 +9,7 @@ then commits atomically (see ``dataset/store.py``).
 from __future__ import annotations
 
 import glob
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,7 +21,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 from snapfit.dataset.atomic import sha256_file
 from snapfit.dataset.ingest_mcap import Recording, StreamData, read_mcap
 from snapfit.dataset.labels import LabelSet, read_label_file
-from snapfit.dataset.mapping import Mapping, load_mapping
+from snapfit.dataset.mapping import Mapping, mapping_from_cfg
 from snapfit.dataset.resample import ResampleConfig, grid_for, null_runs, resample_stream
 from snapfit.dataset.schema import (
     OUTCOMES,
@@ -144,7 +145,8 @@ def _attach_exported_meta(rec: Recording, windows: list[Window]) -> None:
             continue
         for w in windows:
             if abs(w.start - start) < 5e-3 and not w.meta:
-                w.meta = {k: m[k] for k in (*META_FIELDS, "trial_id", "extra") if k in m}
+                keys = (*META_FIELDS, "trial_id", "annotation_source", "extra")
+                w.meta = {k: m[k] for k in keys if k in m}
 
 
 # -- building trials -----------------------------------------------------------------
@@ -219,15 +221,14 @@ def build_trial(
             f"{OUTCOMES} / {ROLES}",
             rec.source,
         )
-    extra = {
-        "ingest": {
-            "source": Path(rec.source).name,
-            "start_s": round(window.start, 6),  # since the recording origin
-            "start_ns": int(rec.origin_ns + round(window.start * 1e9)),  # absolute (ROS) time
-            "native_rate_hz": rates,
-            "gaps_s": gaps,
-            "null_samples": nulls,
-        }
+    extra = json.loads(window.meta["extra"]) if "extra" in window.meta else {}
+    extra["ingest"] = {
+        "source": Path(rec.source).name,
+        "start_s": round(window.start, 6),  # since the recording origin
+        "start_ns": int(rec.origin_ns + round(window.start * 1e9)),  # absolute (ROS) time
+        "native_rate_hz": rates,
+        "gaps_s": gaps,
+        "null_samples": nulls,
     }
     tm = TrialMeta(
         trial_id=tid,
@@ -301,7 +302,7 @@ def ingest(cfg: DictConfig) -> dict[str, Any]:
     trials: list[Trial] = []
     sources: list[dict[str, Any]] = []
     if kind == "mcap":
-        mapping = load_mapping(cfg.mapping).with_offsets(offsets)
+        mapping = mapping_from_cfg(cfg).with_offsets(offsets)
         channels = mapping.channels()
         defaults = _defaults(cfg, mapping)
         for path in _paths(cfg.mcap, "mcap"):

@@ -281,7 +281,7 @@ def parse_mapping(raw: dict[str, Any], name: str) -> Mapping:
 
 
 def load_mapping(name_or_path: str | Path) -> Mapping:
-    """A shipped mapping by name (``paper_fr3``) or a YAML file path."""
+    """A shipped mapping by name (``paper_fr3``) or a YAML file path (the Python API)."""
     text = str(name_or_path)
     path = Path(text)
     if path.suffix in (".yaml", ".yml") or path.exists():
@@ -305,3 +305,13 @@ def load_mapping(name_or_path: str | Path) -> Mapping:
     if not isinstance(raw, dict):
         raise SnapfitError("a mapping must be a YAML mapping", label)
     return parse_mapping(raw, label)
+
+
+def mapping_from_cfg(cfg: Any) -> Mapping:
+    """The command's mapping: ``mapping_file=FILE`` if given, else the ``mapping`` group."""
+    if cfg.get("mapping_file"):
+        return load_mapping(cfg.mapping_file)
+    from omegaconf import OmegaConf
+
+    raw = OmegaConf.to_container(cfg.mapping, resolve=True)
+    return parse_mapping(raw, f"mapping {raw.get('name', '?')}")

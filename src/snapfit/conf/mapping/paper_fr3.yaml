@@ -4,6 +4,7 @@
 # franka_ros2 + sensor-node setup publishes by default; edit them (or copy this
 # file and pass mapping=FILE) for your lab. Field expressions: see
 # snapfit/dataset/mapping.py. Units must already be SI (scale: converts).
+name: paper_fr3
 robot: fr3
 part: unknown          # set per run: `snapfit ingest ... part=usb_c`, or a sidecar table column
 
