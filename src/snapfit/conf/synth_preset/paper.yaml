@@ -1,1 +1,12 @@
-n_trials: 1
+# The paper's scale: ~500 FR3 insertion trials at 20-100 mm/s over every part
+seed: 0
+role: insert
+parts: [marker_cap, highlighter_cap, bottle_lid, usb_c, lens_frame, estop_button, cantilever_custom, annular_custom, torsional_custom]
+speeds_mm_s: [20.0, 100.0]
+n_trials: 500
+workers: 2
+shard_size: 20
+annotation_jitter_ms: 0.0
+hard_negative_frac: 0.1
+misalign_sd_mm: 0.6
+approach_s: [0.6, 1.0]

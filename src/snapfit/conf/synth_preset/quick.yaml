@@ -1,1 +1,12 @@
-n_trials: 1
+# ~120 trials over every part for the demo and the quick benchmark preset (< 30 s)
+seed: 0
+role: insert
+parts: [marker_cap, highlighter_cap, bottle_lid, usb_c, lens_frame, estop_button, cantilever_custom, annular_custom, torsional_custom]
+speeds_mm_s: [20.0, 100.0]
+n_trials: 120
+workers: 2
+shard_size: 10
+annotation_jitter_ms: 0.0
+hard_negative_frac: 0.1
+misalign_sd_mm: 0.6        # fixture placement + robot repeatability, assumed
+approach_s: [0.6, 1.0]

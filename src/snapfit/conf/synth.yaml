@@ -1,0 +1,24 @@
+# snapfit synth out=DIR [preset=tiny|quick|paper] [robot=heal] [role=hold] [n_trials=...]
+defaults:
+  - _base
+  - _self_
+  - robot: fr3
+  - sensor: default
+  - preset: quick
+
+out: ???                     # dataset directory to write (must not hold a dataset yet)
+seed: ${synth.seed}
+role: ${synth.role}          # insert (the paper's data) | hold (robot holds the mate)
+parts: ${synth.parts}        # list of conf/part names
+speeds_mm_s: ${synth.speeds_mm_s}   # [lo, hi] uniform commanded speed (paper: 20-100)
+n_trials: ${synth.n_trials}
+workers: ${synth.workers}    # processes (joblib); shards of shard_size trials
+shard_size: ${synth.shard_size}
+annotation_jitter_ms: ${synth.annotation_jitter_ms}   # sd of label jitter (0 = exact sim onsets)
+hard_negative_frac: ${synth.hard_negative_frac}
+misalign_sd_mm: ${synth.misalign_sd_mm}
+approach_s: ${synth.approach_s}      # [lo, hi] free-space time before contact
+plots: false                 # also write PNG grids to <out>/plots (see `snapfit plot`)
+audio: false                 # also keep raw contact-microphone waveforms in <out>/audio
+keep_work: false             # keep the resumable shard cache after success
+progress: true

@@ -1,0 +1,305 @@
+"""``snapfit synth``: a paper-scale multimodal snap-fit dataset from MuJoCo physics.
+
+    snapfit synth preset=paper out=/tmp/snapfit-paper
+    snapfit synth preset=tiny out=DIR robot=heal role=hold n_trials=8 seed=3
+
+In Python: ``synthesize({"n_trials": 40, "robot": "heal"}, out)`` (any key of
+``conf/synth.yaml``; missing keys take the quick preset's values).
+
+Determinism and resume: trial ``i`` is drawn from ``default_rng([seed, i])`` alone and
+simulated from its own seeds, so the dataset depends only on the config. Trials are
+grouped in shards of ``shard_size``; each finished shard is cached as
+``<out parent>/.<out name>.synth-work/<config hash>/shard-XXXXX.npz`` (+ ``.json``), written
+atomically. A killed run, restarted with the same config, skips cached shards and ends with
+byte-identical files. The dataset itself is written once at the end with
+``DatasetWriter`` (atomic commit); the work dir is then removed (``keep_work=true`` keeps it).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import time
+from collections import Counter
+from collections.abc import Mapping
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from snapfit.dataset.atomic import replace_into, temp_sibling, write_json_atomic
+from snapfit.dataset.schema import Trial, TrialMeta, standard_channels
+from snapfit.dataset.store import DatasetWriter
+from snapfit.errors import SnapfitError
+
+HARD_NEGATIVES = ("aggressive_approach", "command_change", "stick_slip")
+PLAN_KEYS = (
+    "seed",
+    "robot",
+    "role",
+    "parts",
+    "speeds_mm_s",
+    "n_trials",
+    "shard_size",
+    "annotation_jitter_ms",
+    "hard_negative_frac",
+    "misalign_sd_mm",
+    "approach_s",
+    "sensor",
+    "audio",
+)
+
+
+def _defaults() -> dict[str, Any]:
+    from hydra import compose, initialize_config_module
+    from hydra.core.global_hydra import GlobalHydra
+
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_module("snapfit.conf", version_base="1.3"):
+            cfg = compose("synth", overrides=["out=unused"])
+    finally:
+        GlobalHydra.instance().clear()
+    return _options(cfg)
+
+
+def _options(cfg: DictConfig | Mapping[str, Any]) -> dict[str, Any]:
+    c = OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
+    assert isinstance(c, dict)
+    c.pop("synth", None)
+    c.pop("bench", None)
+    c.pop("hydra", None)
+    robot = c.get("robot", "fr3")
+    c["robot"] = robot["name"] if isinstance(robot, dict) else str(robot)
+    return c
+
+
+def plan_trial(opts: dict[str, Any], i: int):
+    """The i-th trial's specification, drawn from ``default_rng([seed, i])`` only."""
+    from snapfit.sim.collect import TrialSpec
+
+    rng = np.random.default_rng([int(opts["seed"]), i])
+    parts = list(opts["parts"])
+    part = parts[i % len(parts)]  # balanced over parts
+    lo, hi = opts["speeds_mm_s"]
+    speed = float(rng.uniform(lo, hi))
+    mis = rng.normal(0.0, float(opts["misalign_sd_mm"]), 2)
+    a_lo, a_hi = opts["approach_s"]
+    variant, vp = "nominal", {}
+    u = rng.random()
+    if u < float(opts["hard_negative_frac"]):
+        variant = HARD_NEGATIVES[int(rng.integers(len(HARD_NEGATIVES)))]
+    approach = float(rng.uniform(a_lo, a_hi))
+    if variant == "aggressive_approach":
+        fast = float(rng.uniform(1.8, 3.0))
+        # brake a little before contact (the gap is covered fast x quicker)
+        vp = {"fast": fast, "brake_s": approach / fast * float(rng.uniform(0.7, 0.9))}
+    elif variant == "command_change":
+        vp = {
+            "t0": float(rng.uniform(0.2, 0.8) * approach),
+            "dur": float(rng.uniform(0.05, 0.25)),
+            "factor": float(rng.choice([0.0, 0.4, 1.8])),
+        }
+    elif variant == "stick_slip":
+        vp = {"static_ratio": float(rng.uniform(2.5, 4.0))}
+    return TrialSpec(
+        trial_id=i,
+        robot=opts["robot"],
+        part=part,
+        role=opts["role"],
+        speed_mm_s=speed,
+        misalign_mm=(float(mis[0]), float(mis[1])),
+        variant=variant,
+        f_peak_scale=float(np.clip(rng.normal(1.0, 0.08), 0.75, 1.25)),
+        friction_scale=float(np.exp(rng.normal(0.0, 0.15))),
+        approach_s=approach,
+        variant_params=vp,
+        seed=int(opts["seed"]),
+    )
+
+
+def _plan_hash(opts: dict[str, Any]) -> str:
+    from snapfit import __version__
+
+    key = {k: opts.get(k) for k in PLAN_KEYS}
+    key["version"] = __version__
+    return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _run_shard(opts: dict[str, Any], shard: int, work: str) -> int:
+    """Simulate one shard and cache it (runs in a worker process)."""
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    from snapfit.sim.collect import load_sensor_conf, run_trial
+
+    sensor_cfg = opts.get("sensor_cfg") or load_sensor_conf("default")
+    n, size = int(opts["n_trials"]), int(opts["shard_size"])
+    arrays: dict[str, np.ndarray] = {}
+    metas = []
+    for i in range(shard * size, min(n, (shard + 1) * size)):
+        spec = plan_trial(opts, i)
+        trial, waves = run_trial(
+            spec, sensor_cfg, float(opts["annotation_jitter_ms"]), bool(opts.get("audio"))
+        )
+        metas.append(asdict(trial.meta))
+        for ch, v in trial.data.items():
+            arrays[f"{i}/{ch}"] = v
+        for mount, wv in waves.items():
+            arrays[f"{i}/audio_{mount}"] = wv
+    base = Path(work) / f"shard-{shard:05d}"
+    npz = base.with_suffix(".npz")
+    tmp = temp_sibling(npz)
+    with open(tmp, "wb") as f:
+        np.savez(f, **arrays)
+    replace_into(tmp, npz)
+    write_json_atomic(base.with_suffix(".json"), metas)  # written last: marks the shard done
+    return shard
+
+
+def _load_shard(work: Path, shard: int) -> list[tuple[Trial, dict[str, np.ndarray]]]:
+    base = work / f"shard-{shard:05d}"
+    metas = json.loads(base.with_suffix(".json").read_text())
+    out = []
+    with np.load(base.with_suffix(".npz")) as z:
+        for m in metas:
+            tid = m["trial_id"]
+            data, audio = {}, {}
+            prefix = f"{tid}/"
+            for key in z.files:
+                if key.startswith(prefix):
+                    name = key[len(prefix) :]
+                    (audio if name.startswith("audio_") else data)[name] = z[key]
+            out.append((Trial(TrialMeta(**m), data), audio))
+    return out
+
+
+def _work_dir(out: Path, opts: dict[str, Any]) -> Path:
+    return out.parent / f".{out.name}.synth-work" / _plan_hash(opts)
+
+
+def synthesize(cfg_or_kwargs: DictConfig | Mapping[str, Any] | None, out: str | Path) -> Path:
+    """Write the dataset to ``out`` and return its path (see the module docstring)."""
+    opts = _defaults()
+    opts.update(_options(cfg_or_kwargs or {}))
+    out = Path(out)
+    opts["out"] = str(out)
+    if isinstance(opts.get("sensor"), str):
+        from snapfit.sim.collect import load_sensor_conf
+
+        opts["sensor"] = load_sensor_conf(opts["sensor"])
+    opts["sensor_cfg"] = opts["sensor"]
+    _check(opts, out)
+    n, size = int(opts["n_trials"]), int(opts["shard_size"])
+    n_shards = (n + size - 1) // size
+    work = _work_dir(out, opts)
+    work.mkdir(parents=True, exist_ok=True)
+    done = {s for s in range(n_shards) if (work / f"shard-{s:05d}.json").is_file()}
+    todo = [s for s in range(n_shards) if s not in done]
+    t0 = time.perf_counter()
+    if todo:
+        _run_parallel(opts, todo, work, int(opts["workers"]), bool(opts.get("progress", True)))
+    t_sim = time.perf_counter() - t0
+    channels = standard_channels()
+    provenance = {
+        "generator": "snapfit synth",
+        "config": {k: opts.get(k) for k in PLAN_KEYS if k != "sensor"},
+        "sensor": opts.get("sensor"),
+    }
+    trials: list[Trial] = []
+    with DatasetWriter(out, channels, provenance=provenance, split_seed=int(opts["seed"])) as w:
+        for s in range(n_shards):
+            for trial, audio in _load_shard(work, s):
+                w.add(trial)
+                trials.append(trial)
+                if audio:
+                    fs = int(opts["sensor"]["microphone"]["fs"])
+                    _write_audio(out, trial.meta.trial_id, audio, fs)
+    if not opts.get("keep_work"):
+        shutil.rmtree(work, ignore_errors=True)
+        try:
+            work.parent.rmdir()
+        except OSError:
+            pass
+    if opts.get("plots"):
+        from snapfit.dataset.plots import make_plots
+
+        make_plots(out, out / "plots")
+    _report(trials, t_sim, len(todo), n_shards, out)
+    return out
+
+
+def _write_audio(out: Path, tid: int, audio: dict[str, np.ndarray], fs: int) -> None:
+    d = out / "audio"
+    d.mkdir(exist_ok=True)
+    path = d / f"trial-{tid:06d}.npz"
+    tmp = temp_sibling(path)
+    with open(tmp, "wb") as f:
+        np.savez(f, fs=np.array(fs), **{k.removeprefix("audio_"): v for k, v in audio.items()})
+    replace_into(tmp, path)
+
+
+def _check(opts: dict[str, Any], out: Path) -> None:
+    from snapfit.sim.parts import PARTS
+    from snapfit.sim.robots import ROBOTS
+
+    if (out / "meta" / "info.json").exists():
+        raise SnapfitError("already holds a dataset; choose a new out=", out)
+    bad = [p for p in opts["parts"] if p not in PARTS]
+    if bad:
+        raise SnapfitError(f"unknown parts {bad}; known: {', '.join(PARTS)}")
+    if opts["robot"] not in ROBOTS:
+        raise SnapfitError(f"unknown robot {opts['robot']!r}; known: {', '.join(ROBOTS)}")
+    if opts["role"] not in ("insert", "hold"):
+        raise SnapfitError(f"role must be insert or hold, not {opts['role']!r}")
+    lo, hi = opts["speeds_mm_s"]
+    if not 0 < lo <= hi:
+        raise SnapfitError(f"speeds_mm_s must be [lo, hi] with 0 < lo <= hi, got {[lo, hi]}")
+    if int(opts["n_trials"]) < 1 or int(opts["shard_size"]) < 1 or int(opts["workers"]) < 1:
+        raise SnapfitError("n_trials, shard_size and workers must be >= 1")
+
+
+def _run_parallel(opts, todo: list[int], work: Path, workers: int, progress: bool) -> None:
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(todo), desc="synth shards", unit="shard", disable=not progress)
+    try:
+        if workers <= 1 or len(todo) == 1:
+            for s in todo:
+                _run_shard(opts, s, str(work))
+                bar.update(1)
+        else:
+            from joblib import Parallel, delayed
+
+            par = Parallel(n_jobs=workers, return_as="generator_unordered")
+            for _ in par(delayed(_run_shard)(opts, s, str(work)) for s in todo):
+                bar.update(1)
+    finally:
+        bar.close()
+
+
+def _report(trials, t_sim, n_run, n_shards, out: Path) -> None:
+    by = Counter((t.meta.part, t.meta.outcome) for t in trials)
+    parts = sorted({t.meta.part for t in trials})
+    outcomes = sorted({t.meta.outcome for t in trials})
+    w = max(len(p) for p in parts)
+    print(
+        f"wrote {len(trials)} trials to {out} "
+        f"(simulated {n_run}/{n_shards} shards in {t_sim:.1f} s)"
+    )
+    print(f"{'part':<{w}}  " + "  ".join(f"{o:>14}" for o in outcomes) + "   speed mm/s (min-max)")
+    for p in parts:
+        sp = [t.meta.speed_mm_s for t in trials if t.meta.part == p]
+        cells = "  ".join(f"{by[(p, o)]:>14}" for o in outcomes)
+        print(f"{p:<{w}}  {cells}   {min(sp):5.1f}-{max(sp):5.1f}")
+    tot = Counter(t.meta.outcome for t in trials)
+    var = Counter(t.meta.variant for t in trials)
+    print("outcomes: " + ", ".join(f"{k}={v}" for k, v in sorted(tot.items())))
+    print("variants: " + ", ".join(f"{k}={v}" for k, v in sorted(var.items())))
+    print(f"load average: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+
+def main(cfg: DictConfig) -> None:
+    synthesize(cfg, cfg.out)

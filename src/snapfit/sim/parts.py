@@ -1,0 +1,261 @@
+"""Parts catalog (``conf/part/<name>.yaml``) and the snap-fit force law.
+
+MuJoCo has no snap element. The interaction between a part and its mate is a force law of
+the insertion depth ``x`` (m, 0 at first contact, positive into the mate), its rate ``v``
+and the lateral offset, applied by the world as equal and opposite forces
+(``xfrc_applied``). ``SnapLaw.step`` returns the axial resistance (positive pushes the part
+back out) and the lateral force on the part; it keeps the state a real latch has:
+
+* each latch: elastic rise ``f_peak * (u/engage)^shape`` to the peak, then the snap-through
+  (negative stiffness: linear drop to zero over ``drop``); once past, the latch holds the
+  part in (stiff retention if it rebounds behind the catch). The exact snap onset is the
+  time the depth crosses the peak.
+* friction: Coulomb (with optional static/kinetic ratio: stick-slip) + viscous.
+* end of travel: ``barrier`` (stiff seat), ``none`` (soft far rim: overshoot) or
+  ``spring_return`` (a preloaded return spring, then the plunger bottoms).
+* jam: lateral offset at first contact beyond ``capture_mm`` — the part lands on the rim:
+  a stiff wall at x=0; inside the capture range the chamfer centres the part.
+* fracture: the interface force exceeds ``break_N``: all unpassed latches break
+  (their force vanishes for good); the time and force are recorded.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any
+
+from omegaconf import OmegaConf
+
+from snapfit.errors import SnapfitError
+from snapfit.sim.robots import conf_dir
+
+PARTS = (
+    "marker_cap",
+    "highlighter_cap",
+    "bottle_lid",
+    "usb_c",
+    "lens_frame",
+    "estop_button",
+    "cantilever_custom",
+    "annular_custom",
+    "torsional_custom",
+)
+END_TYPES = ("barrier", "none", "spring_return")
+V_EPS = 0.004  # m/s: smoothing of sign(v) in Coulomb friction (stable at dt = 1 ms)
+
+
+@dataclass(frozen=True)
+class Latch:
+    start_mm: float
+    engage_mm: float
+    f_peak_N: float
+    drop_mm: float
+    shape: float = 1.0
+
+
+@dataclass(frozen=True)
+class PartSpec:
+    """One catalog entry; every constant's source is commented in its YAML."""
+
+    name: str
+    taxonomy: dict[str, str]
+    mass_kg: float
+    mate_mass_kg: float
+    latches: tuple[Latch, ...]
+    friction: dict[str, float]
+    end: dict[str, Any]
+    seat_mm: float
+    capture_mm: float
+    chamfer_stiffness_N_m: float
+    break_N: float
+    modes: tuple[tuple[float, float, float], ...]
+
+    @property
+    def travel_mm(self) -> float:
+        """Depth of the last latch's snap-through end (engagement travel)."""
+        last = self.latches[-1]
+        return last.start_mm + last.engage_mm + last.drop_mm
+
+    def scaled(self, f_peak: float = 1.0, friction: float = 1.0, **over: Any) -> PartSpec:
+        """A part-to-part variant: peak forces and friction scaled, fields overridden."""
+        latches = tuple(
+            Latch(la.start_mm, la.engage_mm, la.f_peak_N * f_peak, la.drop_mm, la.shape)
+            for la in self.latches
+        )
+        fr = dict(self.friction)
+        fr["coulomb_N"] *= friction
+        fr["viscous_Ns_m"] *= friction
+        fr.update(over.pop("friction", {}))
+        kw = {**self.__dict__, "latches": latches, "friction": fr, **over}
+        return PartSpec(**kw)
+
+
+@lru_cache(maxsize=None)
+def load_part(name: str) -> PartSpec:
+    path = conf_dir() / "part" / f"{name}.yaml"
+    if not path.is_file():
+        raise SnapfitError(f"unknown part {name!r}; known: {', '.join(PARTS)}")
+    c = OmegaConf.to_container(OmegaConf.load(str(path)), resolve=True)
+    assert isinstance(c, dict)
+    return part_from_dict(c)
+
+
+def part_from_dict(c: dict[str, Any]) -> PartSpec:
+    end = dict(c["end"])
+    if end.get("type") not in END_TYPES:
+        raise SnapfitError(f"part {c.get('name')}: end.type must be one of {END_TYPES}")
+    latches = tuple(Latch(**la) for la in c["latches"])
+    if not latches:
+        raise SnapfitError(f"part {c.get('name')}: needs at least one latch")
+    return PartSpec(
+        name=str(c["name"]),
+        taxonomy=dict(c["taxonomy"]),
+        mass_kg=float(c["mass_kg"]),
+        mate_mass_kg=float(c["mate_mass_kg"]),
+        latches=latches,
+        friction={k: float(v) for k, v in c["friction"].items()},
+        end={k: (v if k == "type" else float(v)) for k, v in end.items()},
+        seat_mm=float(c["seat_mm"]),
+        capture_mm=float(c["capture_mm"]),
+        chamfer_stiffness_N_m=float(c["chamfer_stiffness_N_m"]),
+        break_N=float(c["break_N"]),
+        modes=tuple(tuple(float(x) for x in m) for m in c["modes"]),
+    )
+
+
+@dataclass
+class SnapLaw:
+    """Stateful force law of one insertion (SI units inside: m, m/s, N).
+
+    Call ``step(x, v, lat_x, lat_y, t)`` once per physics step. After the trial read
+    ``onsets`` (latch snap-through onsets, s), ``fracture_time``/``fracture_force``,
+    ``jammed``, ``f_max`` (peak interface force).
+    """
+
+    part: PartSpec
+    stick_slip: bool = False
+    onsets: list[float] = field(default_factory=list)
+    fracture_time: float | None = None
+    fracture_force: float = 0.0
+    jammed: bool = False
+    contact: bool = False
+    f_max: float = 0.0
+    last_force: float = 0.0
+
+    def __post_init__(self) -> None:
+        p = self.part
+        mm = 1e-3
+        self._lat = [
+            (la.start_mm * mm, la.engage_mm * mm, la.f_peak_N, la.drop_mm * mm, la.shape)
+            for la in p.latches
+        ]
+        self._passed = [False] * len(self._lat)
+        self._onset_seen = [False] * len(self._lat)
+        self._broken = False
+        e = p.end
+        self._end_type = e["type"]
+        self._end_at = e["at_mm"] * mm
+        self._end_k = e["stiffness_N_m"]
+        self._end_c = e["damping_Ns_m"]
+        self._ret_pre = e.get("preload_N", 0.0)
+        self._ret_k = e.get("spring_N_m", 0.0)
+        self._bottom = e.get("bottom_mm", 0.0) * mm
+        f = p.friction
+        self._fc = f["coulomb_N"]
+        self._fv = f["viscous_Ns_m"]
+        self._fs = f.get("static_ratio", 1.0)
+        self._capture = p.capture_mm * mm
+        self._kch = p.chamfer_stiffness_N_m
+        self._break = p.break_N
+        self._k_wall = 1.0e5  # rim/retention stiffness (assumed, plastic on plastic)
+        self._c_wall = 60.0
+
+    @property
+    def latched(self) -> bool:
+        return all(self._passed) and not self._broken
+
+    @property
+    def broken(self) -> bool:
+        return self._broken
+
+    @property
+    def n_passed(self) -> int:
+        return sum(self._passed)
+
+    def _friction(self, v: float, extra_normal: float) -> float:
+        fc = self._fc + 0.3 * extra_normal  # lateral load adds sliding friction (mu ~0.3)
+        if self._fs != 1.0:
+            # Stribeck: static friction above kinetic at low speed -> stick-slip
+            fc *= 1.0 + (self._fs - 1.0) * math.exp(-((v / 0.01) ** 2))
+        return fc * math.tanh(v / V_EPS) + self._fv * v
+
+    def step(
+        self, x: float, v: float, lat_x: float, lat_y: float, t: float
+    ) -> tuple[float, float, float]:
+        if x <= 0.0:
+            if not self.contact:
+                self.last_force = 0.0
+                return 0.0, 0.0, 0.0
+        if not self.contact:
+            self.contact = True
+            self.jammed = math.hypot(lat_x, lat_y) > self._capture
+        if self.jammed:
+            # landed on the rim: stiff wall at the entry, friction against sliding sideways
+            f = self._k_wall * x + self._c_wall * v if x > 0.0 else 0.0
+            f = max(f, 0.0)
+            self._track(f, t)
+            return f, 0.0, 0.0
+        if x <= 0.0:
+            self.last_force = 0.0
+            return 0.0, 0.0, 0.0
+        fx = -self._kch * lat_x
+        fy = -self._kch * lat_y
+        lat_load = math.hypot(fx, fy)
+        f = self._friction(v, lat_load)
+        for i, (s, e, peak, r, shape) in enumerate(self._lat):
+            u = x - s
+            if u <= 0.0:
+                continue
+            if self._passed[i]:
+                if u < e + r:  # rebound behind the catch: the latch holds it
+                    f -= self._k_wall * (e + r - u)
+                continue
+            if self._broken:
+                continue
+            if u < e:
+                f += peak * (u / e) ** shape
+            elif u < e + r:
+                if not self._onset_seen[i]:
+                    self._onset_seen[i] = True
+                    self.onsets.append(t)
+                f += peak * (1.0 - (u - e) / r)
+            else:
+                if not self._onset_seen[i]:  # crossed peak and drop within one step
+                    self._onset_seen[i] = True
+                    self.onsets.append(t)
+                self._passed[i] = True
+        typ = self._end_type
+        if typ == "barrier" or typ == "none":
+            if x > self._end_at:
+                f += max(self._end_k * (x - self._end_at) + self._end_c * v, 0.0)
+        else:  # spring_return
+            if x > self._end_at:
+                f += self._ret_pre + self._ret_k * (x - self._end_at)
+            if x > self._bottom:
+                f += max(self._end_k * (x - self._bottom) + self._end_c * v, 0.0)
+        self._track(f, t)
+        return f, fx, fy
+
+    def _track(self, f: float, t: float) -> None:
+        self.last_force = f
+        if f > self.f_max:
+            self.f_max = f
+        if f > self._break and not self._broken:
+            self._broken = True
+            self.fracture_time = t
+            self.fracture_force = f
+            # a broken feature no longer counts as a snap: drop pending onsets of unpassed latches
+            keep = [i for i, p in enumerate(self._passed) if p]
+            self.onsets = [self.onsets[k] for k in range(len(self.onsets)) if k < len(keep)]

@@ -1,0 +1,270 @@
+"""Sensor models: 1 kHz physics truth -> what each real sensor would log on the 100 Hz grid.
+
+MuJoCo's ``noise`` attribute adds nothing, so every effect lives here: noise, bias,
+quantisation, saturation, bandwidth and latency, each sensor in its own small class with
+its parameters documented (values: ``conf/sensor/default.yaml`` and the robot YAML).
+All outputs pass through the same anti-alias decimator (``decimate``), so the channels
+stay time-synchronised: output sample ``n`` is the filtered signal at t = n / 100 s.
+Shared by synthesis and the closed loop (which may call ``process`` on a growing log).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal
+
+PHYS_HZ = 1000.0
+OUT_HZ = 100.0
+RATIO = int(PHYS_HZ / OUT_HZ)
+G = 9.81
+
+
+@dataclass(frozen=True)
+class AntiAlias:
+    """Decimation 1 kHz -> 100 Hz: causal Butterworth low-pass (like a DAQ's digital
+    decimation filter), then every 10th sample. ``order``/``cutoff_hz``: filter design."""
+
+    order: int = 4
+    cutoff_hz: float = 35.0
+
+    def sos(self) -> np.ndarray:
+        return signal.butter(self.order, self.cutoff_hz, fs=PHYS_HZ, output="sos")
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        """``x``: (n_1khz,) or (n_1khz, k) -> (n_1khz // 10, ...) float64."""
+        sos = self.sos()
+        zi = signal.sosfilt_zi(sos)
+        x = np.asarray(x, float)
+        if x.ndim == 1:
+            y, _ = signal.sosfilt(sos, x, zi=zi * x[0])
+        else:
+            y, _ = signal.sosfilt(sos, x, axis=0, zi=zi[:, :, None] * x[0][None, None, :])
+        return y[::RATIO]
+
+
+decimate = AntiAlias()
+
+
+def _lowpass1(x: np.ndarray, cutoff_hz: float) -> np.ndarray:
+    """First-order (RC) low-pass at 1 kHz, started at the first value (no start-up step)."""
+    a = np.exp(-2 * np.pi * cutoff_hz / PHYS_HZ)
+    x = np.asarray(x, float)
+    zi = np.atleast_1d(a * x[0]) if x.ndim == 1 else (a * x[0])[None, :]
+    y, _ = signal.lfilter([1 - a], [1, -a], x, axis=0, zi=zi)
+    return y
+
+
+def _delay(x: np.ndarray, steps: int) -> np.ndarray:
+    if steps <= 0:
+        return x
+    return np.concatenate([np.repeat(x[:1], steps, axis=0), x[:-steps]], axis=0)
+
+
+@dataclass(frozen=True)
+class JointEncoder:
+    """Joint position and the robot's velocity estimate.
+
+    resolution_rad: encoder quantisation step; noise_rad: position noise (sd);
+    vel_cutoff_hz: the controller's velocity filter (first order); vel_noise_rad_s: sd of
+    the velocity estimate's noise; latency_ms: transport delay to the logger.
+    """
+
+    resolution_rad: float
+    noise_rad: float
+    vel_cutoff_hz: float
+    vel_noise_rad_s: float
+    latency_ms: float = 1.0
+
+    def process(self, q: np.ndarray, qd: np.ndarray, rng: np.random.Generator):
+        lat = int(round(self.latency_ms))
+        qm = q + rng.normal(0.0, self.noise_rad, q.shape)
+        qm = np.round(qm / self.resolution_rad) * self.resolution_rad
+        vm = _lowpass1(qd, self.vel_cutoff_hz) + rng.normal(0.0, self.vel_noise_rad_s, qd.shape)
+        return decimate(_delay(qm, lat)), decimate(_delay(vm, lat))
+
+
+@dataclass(frozen=True)
+class JointTorqueSensor:
+    """Link-side joint torque: commanded motor torque minus the rotor's inertial reaction
+    and the joint's viscous loss (the sensor sits after the gearbox).
+
+    noise_Nm: sd; bias_Nm: per-trial offset sd; cutoff_hz: sensor/amplifier bandwidth.
+    """
+
+    noise_Nm: float
+    bias_Nm: float
+    cutoff_hz: float
+
+    def process(self, tau_motor, qd, armature, damping, rng: np.random.Generator):
+        qdd = np.gradient(qd, 1.0 / PHYS_HZ, axis=0)
+        tau = tau_motor - armature[None, :] * qdd - damping[None, :] * qd
+        tau = _lowpass1(tau, self.cutoff_hz)
+        bias = rng.normal(0.0, self.bias_Nm, tau.shape[1])
+        tau = tau + bias[None, :] + rng.normal(0.0, self.noise_Nm, tau.shape)
+        return decimate(tau)
+
+
+@dataclass(frozen=True)
+class LoadCell:
+    """Futek LLB300-like uniaxial cell behind an amplifier. Input: force of the hand on the
+    tool in the cell frame with the tool's weight removed (N). ``axis`` picks the component
+    (2 = axial/insertion, 0 = shear mounting). noise_N: sd; cutoff_hz: amplifier bandwidth;
+    resolution_N: ADC step; range_N: overload clip."""
+
+    noise_N: float
+    cutoff_hz: float
+    resolution_N: float
+    range_N: float
+
+    def process(self, f: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        y = _lowpass1(f, self.cutoff_hz) + rng.normal(0.0, self.noise_N, f.shape)
+        y = np.clip(
+            np.round(y / self.resolution_N) * self.resolution_N, -self.range_N, self.range_N
+        )
+        return decimate(y)
+
+
+@dataclass(frozen=True)
+class Accelerometer:
+    """ADXL355-like 3-axis MEMS accelerometer (reads specific force: +g up at rest).
+
+    noise_density_ug: noise density [ug/sqrt(Hz)] (datasheet 25); bandwidth_hz: its
+    internal low-pass at the chosen output data rate; range_g: +-8 g saturation (clips the
+    raw reading, before the logger's decimation); bias_mg: per-trial 0-g offset sd;
+    lsb_ug: quantisation step (20 bit over +-8 g ~ 15.6 ug).
+    """
+
+    noise_density_ug: float
+    bandwidth_hz: float
+    range_g: float
+    bias_mg: float
+    lsb_ug: float
+
+    def raw(self, acc: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Sensor output at 1 kHz (m/s^2): filtered, noisy, biased, saturated, quantised."""
+        sd = self.noise_density_ug * 1e-6 * G * np.sqrt(PHYS_HZ / 2)
+        y = _lowpass1(acc, self.bandwidth_hz)
+        y = (
+            y
+            + rng.normal(0.0, self.bias_mg * 1e-3 * G, acc.shape[-1])
+            + rng.normal(0, sd, acc.shape)
+        )
+        lim = self.range_g * G
+        y = np.clip(y, -lim, lim)
+        lsb = self.lsb_ug * 1e-6 * G
+        return np.round(y / lsb) * lsb
+
+    def process(self, acc: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        return decimate(self.raw(acc, rng))
+
+
+@dataclass(frozen=True)
+class ContactMicrophone:
+    """Piezo contact microphone, modal synthesis.
+
+    The part/mate interface rings like a set of damped modes (the part's ``modes``:
+    frequency Hz, decay ms, relative amplitude) excited by changes of the interface force
+    (snap-through, impacts) and by sliding friction (broadband, ~ |v| F). ``coupling``:
+    structural transfer from the interface to this mount; ``motor_gain``: how much of the
+    arm's motor/gear noise (~ joint speed) reaches it; ``room_rms``: background. Output:
+    the 100 Hz log-RMS envelope in dB (10 ms frames ending at each sample time) and,
+    optionally, the waveform at ``fs`` Hz.
+    """
+
+    coupling: float
+    motor_gain: float
+    room_rms: float
+    fs: int = 16000
+    excite_gain: float = 0.02
+    friction_gain: float = 0.002
+
+    def waveform(self, modal: np.ndarray, friction_src: np.ndarray, speed: np.ndarray, rng):
+        n = len(modal)
+        motor = _motor_noise(n, self.fs, rng) * np.repeat(0.05 + speed, self.fs // 1000)
+        return (
+            self.coupling * (modal + friction_src)
+            + self.motor_gain * motor
+            + rng.normal(0.0, self.room_rms, n)
+        )
+
+    def envelope(self, wave: np.ndarray) -> np.ndarray:
+        frame = self.fs // int(OUT_HZ)
+        n_out = len(wave) // frame
+        frames = wave[: n_out * frame].reshape(n_out, frame)
+        rms = np.sqrt(np.mean(frames**2, axis=1))
+        # frame k covers [k, k+1) * 10 ms; sample n (t = n*10 ms) reports the frame ending at t
+        rms = np.concatenate([rms[:1], rms[:-1]])
+        return 20.0 * np.log10(rms + 1e-9)
+
+
+def _motor_noise(n: int, fs: int, rng) -> np.ndarray:
+    sos = signal.butter(2, [300.0, 3000.0], btype="band", fs=fs, output="sos")
+    return signal.sosfilt(sos, rng.normal(0.0, 1.0, n))
+
+
+def modal_sound(
+    force: np.ndarray,
+    slide_power: np.ndarray,
+    modes,
+    rng: np.random.Generator,
+    fs: int = 16000,
+    excite_gain: float = 0.02,
+    friction_gain: float = 0.002,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Interface sound at ``fs``: (modal response to force changes, friction noise)."""
+    up = fs // int(PHYS_HZ)
+    n = len(force) * up
+    dF = np.abs(np.diff(force, prepend=force[:1]))
+    exc = np.zeros(n)
+    exc[::up] = excite_gain * dF
+    fric = np.repeat(np.sqrt(np.maximum(slide_power, 0.0)), up) * rng.normal(0.0, 1.0, n)
+    fric = friction_gain * fric
+    out = np.zeros(n)
+    for f, tau_ms, amp in modes:
+        w = 2 * np.pi * f / fs
+        r = np.exp(-1.0 / (tau_ms * 1e-3 * fs))
+        b, a = [amp * np.sin(w)], [1.0, -2 * r * np.cos(w), r * r]
+        out += signal.lfilter(b, a, exc + 0.3 * fric)
+    return out, fric
+
+
+@dataclass(frozen=True)
+class FSRPad:
+    """Thin force-sensing resistor in a finger: nonlinear, slow and hysteretic.
+
+    Input: normal force on the pad (N). tau_rise_ms / tau_fall_ms: the polymer's slow,
+    asymmetric response (unloading lags: hysteresis); gamma: power-law sensitivity after a
+    linear calibration (output ~ F_fs (F/F_fs)^gamma); full_scale_N: saturation;
+    adc_bits: readout resolution over the full scale; noise_N: sd; drift: creep per second
+    under load (fraction).
+    """
+
+    tau_rise_ms: float
+    tau_fall_ms: float
+    gamma: float
+    full_scale_N: float
+    adc_bits: int
+    noise_N: float
+    creep_per_s: float
+
+    def process(self, f: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        f = np.clip(np.asarray(f, float), 0.0, None)
+        a_up = np.exp(-1.0 / self.tau_rise_ms)
+        a_dn = np.exp(-1.0 / self.tau_fall_ms)
+        y = np.empty_like(f)
+        s = f[0]
+        # asymmetric first-order lag (a tiny per-sample loop; 1 kHz x a few seconds)
+        for i, v in enumerate(f):
+            a = a_up if v > s else a_dn
+            s = a * s + (1 - a) * v
+            y[i] = s
+        t = np.arange(len(f)) / PHYS_HZ
+        y = y * (1.0 + self.creep_per_s * t)
+        fs = self.full_scale_N
+        y = fs * (np.clip(y, 0.0, fs) / fs) ** self.gamma
+        y = y + rng.normal(0.0, self.noise_N, y.shape)
+        lsb = fs / 2**self.adc_bits
+        y = np.clip(np.round(y / lsb) * lsb, 0.0, fs)
+        return decimate(y)
