@@ -108,6 +108,10 @@ def aggregate(root: str | Path, *, quiet: bool = False) -> dict[str, Any]:
         png = None
         if spec.kind == "window":
             png = plots.bars(spec, df, plots_dir / f"{spec.name}_f1.png")
+            if spec.event_columns:
+                ev_png = plots_dir / f"{spec.name}_event_recall.png"
+                ev = plots.bars(spec, df, ev_png, "event recall")
+                written["plots"] += [ev.name] if ev else []
         elif spec.kind == "curve":
             png = plots.learning_curve(spec, df, plots_dir / f"{spec.name}.png")
         if png is not None:

@@ -21,6 +21,7 @@ from __future__ import annotations
 import importlib
 import json
 import os
+import re
 import shlex
 import subprocess
 import sys
@@ -45,6 +46,7 @@ from snapfit.benchmarks.records import (
     write_record,
 )
 from snapfit.dataset.atomic import write_json_atomic
+from snapfit.dataset.reader import Dataset
 from snapfit.errors import SnapfitError
 
 #: the parts of the bench config a runner sees (the same groups as `snapfit train`)
@@ -121,7 +123,7 @@ def run_job(cfg: DictConfig) -> dict[str, Any]:
         else:
             runner = load_runner(cfg.runner)
             metrics = runner(OmegaConf.create(jcfg), job_dir / "run")
-            record["metrics"] = _plain(metrics)
+            record["metrics"] = _annotate_robots(_plain(metrics), dataset)
             _remember(cfg, key, record["metrics"], job_dir)
         record["status"] = "ok"
     except Exception as e:  # noqa: BLE001 - every failure must become a row, see module doc
@@ -138,6 +140,17 @@ def _plain(metrics: Any) -> dict[str, Any]:
     if isinstance(metrics, DictConfig):
         metrics = OmegaConf.to_container(metrics, resolve=True)
     return json.loads(json.dumps(metrics, default=lambda o: getattr(o, "item", lambda: str(o))()))
+
+
+def _annotate_robots(metrics: dict[str, Any], dataset: Path) -> dict[str, Any]:
+    """Tag each streamed test trial with its robot, so the per-part tables can count
+    FR3-like and Heal-like trials apart even when one dataset holds both."""
+    per_trial = (metrics.get("event") or {}).get("per_trial") or []
+    if per_trial:
+        robots = Dataset(dataset).trials["robot"].to_dict()
+        for row in per_trial:
+            row.setdefault("robot", robots.get(int(row["trial_id"])))
+    return metrics
 
 
 def _reuse(cfg: DictConfig, key: str) -> dict[str, Any] | None:
@@ -160,14 +173,23 @@ def _remember(cfg: DictConfig, key: str, metrics: dict[str, Any], job_dir: Path)
 _NOT_PASSED = {"table", "out", "dataset", "tables"}
 
 
+def _value(path: Path) -> str:
+    """A path as a hydra override value: bare when it can be, else single-quoted."""
+    text = str(path)
+    if re.fullmatch(r"[\w/.\-]+", text):
+        return text
+    return "'" + text.replace("\\", "\\\\").replace("'", "\\'") + "'"
+
+
 def table_command(table: str, out: Path, dataset: Path, passthrough: list[str]) -> list[str]:
+    """The `snapfit bench -m ...` arguments of one table's sweep (printed, then run)."""
     return [
         "bench",
         "-m",
         f"table={table}",
-        f"dataset='{dataset}'",
-        f"hydra.sweep.dir='{out / table}'",
-        f"bench.reuse='{out / '.reuse'}'",
+        f"dataset={_value(dataset)}",
+        f"hydra.sweep.dir={_value(out / table)}",
+        f"bench.reuse={_value(out / '.reuse')}",
         *passthrough,
     ]
 
@@ -200,8 +222,9 @@ def run_preset(cfg: DictConfig) -> dict[str, Any]:
             print(f"bench: [{table}] the sweep exited with code {rc}", flush=True)
     written = aggregate(out)
     wall = time.perf_counter() - t0
+    status = ", ".join(f"{n} {s}" for s, n in sorted(written["status"].items()))
     print(
-        f"bench: {len(tables)} tables, {written['jobs']} jobs {written['status']} in {wall:.1f} s "
+        f"bench: {len(tables)} tables, {written['jobs']} jobs ({status}) in {wall:.1f} s "
         f"wall (load avg {load0:.1f} at start, {os.getloadavg()[0]:.1f} at end) -> {out}",
         flush=True,
     )

@@ -45,6 +45,8 @@ class TableSpec:
     fixed: dict[str, str] = field(default_factory=dict)  # untagged jobs: choices that must match
     rows: tuple[str, ...] = ()  # untagged jobs: row keys accepted (default: the paper's)
     event_columns: tuple[str, ...] = ()
+    robot: str | None = None  # "parts" tables: count only this robot's test trials
+    labels: dict[str, str] = field(default_factory=dict)  # row names the paper lacks
 
     @property
     def paper(self) -> dict[str, Any]:
@@ -89,14 +91,23 @@ SPECS: tuple[TableSpec, ...] = (
         columns=("precision", "recall", "f1", "auprc"),
         fixed={"modality": "joint_velocity", "split": "random"},
         rows=tuple(f"{m}/{p}" for m in ("cnn1d", "snapnet") for p in ("segmented", "streaming")),
+        labels={
+            "cnn1d/segmented": "1D-CNN, segmented",
+            "cnn1d/streaming": "1D-CNN, streaming",
+            "snapnet/segmented": "SnapNet, segmented",
+            "snapnet/streaming": "SnapNet, streaming",
+        },
         event_columns=("recall", "latency_ms_mean", "false_alarms_per_min"),
     ),
-    TableSpec("detection_fr3", "Per-part detection on held-out FR3-like trials", "parts"),
+    TableSpec(
+        "detection_fr3", "Per-part detection on held-out FR3-like trials", "parts", robot="fr3"
+    ),
     TableSpec(
         "detection_heal",
         "Per-part detection on the Heal-like robot (trained on FR3-like only)",
         "parts",
         fixed={"split": "cross_robot"},
+        robot="heal",
     ),
     TableSpec(
         "learning_curve",
@@ -141,6 +152,10 @@ def overrides(rec: Record) -> str:
 
 
 # -- the tables -----------------------------------------------------------------------------
+def _round(v: Any, nd: int) -> Any:
+    return None if v is None else f"{float(v):.{nd}f}"  # text: a duration, not a metric
+
+
 def results_table(records: list[Record]) -> pd.DataFrame:
     """One row per job record, whatever its status: the sweep's ledger."""
     rows = []
@@ -156,7 +171,7 @@ def results_table(records: list[Record]) -> pd.DataFrame:
                 "split": choice(rec, "split"),
                 **{m: metric(rec, m) for m in (*WINDOW_METRICS, "auroc", "auprc", "threshold")},
                 **{m: metric(rec, m) for m in ("tp", "tn", "fp", "fn")},
-                "wall_s": (rec.get("timing") or {}).get("wall_s"),
+                "wall_s": _round((rec.get("timing") or {}).get("wall_s"), 1),
                 "overrides": overrides(rec),
                 "error": status_note(rec) if rec.get("status") != "ok" else "",
             }
@@ -168,13 +183,15 @@ def window_table(spec: TableSpec, records: list[Record]) -> pd.DataFrame:
     """Paper rows in the paper's order (ours beside theirs), then our rows the paper lacks."""
     paper_rows: dict[str, Any] = spec.paper.get("rows", {})
     mine = [r for r in records if spec.accepts(r)]
-    order = list(paper_rows) + sorted({spec.row_of(r) for r in mine} - set(paper_rows))
+    known = list(spec.rows) + [k for k in paper_rows if k not in spec.rows]
+    order = known + sorted({spec.row_of(r) for r in mine} - set(known))
     rows = []
     for key in order:
         jobs = [r for r in mine if spec.row_of(r) == key] or [None]
         for rec in jobs:
             paper = paper_rows.get(key, {})
-            row: dict[str, Any] = {"row": paper.get("label", key), "key": key}
+            label = spec.labels.get(key) or paper.get("label", key)
+            row: dict[str, Any] = {"row": label, "key": key}
             for col in spec.columns:
                 row[col] = metric(rec, col) if rec else None
                 row[f"{col} (paper)"] = paper.get(col)
@@ -186,10 +203,25 @@ def window_table(spec: TableSpec, records: list[Record]) -> pd.DataFrame:
     return pd.DataFrame(rows, dtype=object)  # object: counts stay ints, gaps stay None
 
 
-def part_counts(rec: Record) -> dict[str, tuple[int, int]]:
-    """{part: (detected, trials)} from a job's event metrics."""
-    per_part = ((rec.get("metrics") or {}).get("event") or {}).get("per_part") or {}
-    return {p: (int(v["detected"]), int(v["trials"])) for p, v in per_part.items()}
+def part_counts(rec: Record, robot: str | None = None) -> dict[str, tuple[int, int]]:
+    """{part: (detected, trials)} over the snap-bearing test trials of a job.
+
+    A trial counts as detected when every one of its onsets was (the runner's rule);
+    with ``robot`` only that robot's trials count (the job tags trials with robots).
+    """
+    event = (rec.get("metrics") or {}).get("event") or {}
+    per_trial = event.get("per_trial") or []
+    if robot is None or not per_trial or "robot" not in per_trial[0]:
+        per_part = event.get("per_part") or {}
+        return {p: (int(v["detected"]), int(v["trials"])) for p, v in per_part.items()}
+    out: dict[str, list[int]] = {}
+    for row in per_trial:
+        if row.get("robot") != robot or not row.get("onsets"):
+            continue
+        c = out.setdefault(row["part"], [0, 0])
+        c[0] += int(row["detected"] >= row["onsets"])
+        c[1] += 1
+    return {p: (d, n) for p, (d, n) in sorted(out.items())}
 
 
 def rate(detected: int | None, trials: int | None) -> str:
@@ -204,7 +236,7 @@ def parts_table(spec: TableSpec, records: list[Record]) -> pd.DataFrame:
     paper_rows: dict[str, Any] = spec.paper.get("rows", {})
     rows = []
     for rec in [r for r in records if spec.accepts(r)]:
-        counts = part_counts(rec) if rec.get("status") == "ok" else {}
+        counts = part_counts(rec, spec.robot) if rec.get("status") == "ok" else {}
         for part in list(paper_rows) + sorted(set(counts) - set(paper_rows)):
             paper = paper_rows.get(part, {})
             d, n = counts.get(part, (None, None))
@@ -277,6 +309,7 @@ def has_rows(spec: TableSpec, records: Iterable[Record]) -> bool:
 # -- rendering ------------------------------------------------------------------------------
 def to_markdown(df: pd.DataFrame, title: str | None = None, note: str | None = None) -> str:
     cols = [c for c in df.columns if c != "key"]
+    df = df.astype(object)  # row-wise iteration must not turn integer columns into floats
     lines = [f"### {title}", ""] if title else []
     if note:
         lines += [note, ""]

@@ -6,5 +6,6 @@ n_jobs: 2            # hydra joblib workers
 threads_per_job: 1   # torch threads per job (n_jobs x threads <= cores)
 epochs: 40
 patience: 8
+curve_epochs: 30    # learning-curve epochs per fold (no early stopping)
 max_windows: 20000   # cap on training windows per job
 reuse: null          # dir of finished cells to reuse across tables (bench preset sets it)

@@ -1,0 +1,14 @@
+# @package _global_
+# The paper's Heal table: SnapNet trained on the FR3-like robot only and streamed over
+# every Heal-like trial (cross-robot split), per-part detection rate and overall recall.
+#   snapfit bench -m table=detection_heal
+defaults:
+  - override /model: snapnet
+  - override /modality: joint_velocity
+  - override /protocol: segmented
+  - override /split: cross_robot
+  - _self_
+hydra:
+  sweeper:
+    params:
+      model: snapnet
