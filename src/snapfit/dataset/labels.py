@@ -116,22 +116,27 @@ def read_label_file(path: Path, default_source: str = "manual") -> LabelSet:
 # -- propose ---------------------------------------------------------------------------
 
 
-def transient_score(x: np.ndarray) -> np.ndarray:
-    """Per-step change of the signals in robust z units, pooled over channels.
+def _robust_z(v: np.ndarray, axis: int = 0) -> np.ndarray:
+    med = np.median(v, axis=axis, keepdims=True)
+    mad = 1.4826 * np.median(np.abs(v - med), axis=axis, keepdims=True)
+    return (v - med) / np.where(mad > 0, mad, 1e-12)
 
-    score[i] describes the step from sample i to i+1. The median absolute
-    deviation scales each channel by its own quiet-time variability, so a snap
-    stands out whatever the channel's units.
+
+def transient_score(x: np.ndarray) -> np.ndarray:
+    """How unusual each sample-to-sample change is, pooled over channels.
+
+    score[i] describes the step from sample i to i+1: each channel's change is
+    put in robust z units (median / MAD, so quiet-time variability sets the
+    scale whatever the unit), squared and summed over channels (a snap moves
+    all joints at once), and that energy is itself robust-z scored, so the
+    threshold means the same for 1 or 7 channels.
     """
     x = x[:, np.isfinite(x).any(axis=0)]
     if x.size == 0 or len(x) < 3:
         return np.zeros(max(len(x) - 1, 0))
     x = np.where(np.isfinite(x), x, np.nanmedian(x, axis=0))
-    d = np.diff(x, axis=0)
-    med = np.median(d, axis=0)
-    mad = 1.4826 * np.median(np.abs(d - med), axis=0)
-    mad = np.where(mad > 0, mad, np.abs(d - med).max(axis=0) + 1e-12)
-    return np.sqrt(np.mean(((d - med) / mad) ** 2, axis=1))
+    energy = (_robust_z(np.diff(x, axis=0)) ** 2).sum(axis=1)
+    return _robust_z(energy)
 
 
 def propose_onsets(
