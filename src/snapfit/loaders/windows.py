@@ -87,7 +87,10 @@ def label_trial(
         end = starts + T - 1
         lo, hi = round(proto.lag_min_s * rate_hz), round(proto.lag_max_s * rate_hz)
         if hi > T - 1:
-            raise SnapfitError(f"lag_max_s ({proto.lag_max_s}) must lie inside the window")
+            raise SnapfitError(
+                f"streaming: lag_max_s ({proto.lag_max_s} s = {hi} samples) must lie inside "
+                f"the window ({T} samples)"
+            )
         lab = np.zeros(len(starts), np.int8)
         for s in onsets:
             lag = end - s

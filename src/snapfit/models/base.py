@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import json
+import pickle  # only for the exception type weights_only loading raises
 import time
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -287,6 +288,6 @@ class TorchDetector(Detector):
         try:
             state = torch.load(d / "weights.pt", map_location="cpu", weights_only=True)
             self.module.load_state_dict(state)
-        except (OSError, RuntimeError, KeyError) as e:
+        except (OSError, RuntimeError, KeyError, EOFError, pickle.UnpicklingError) as e:
             raise SnapfitError(f"cannot load weights ({str(e).splitlines()[0]})", d) from None
         self.module.eval()

@@ -32,6 +32,11 @@ def _node(cfg: Any, key: str) -> dict[str, Any]:
     return OmegaConf.to_container(v, resolve=True) if isinstance(v, DictConfig) else dict(v)
 
 
+def as_config(cfg: Any) -> DictConfig:
+    """Accept a DictConfig (hydra) or a plain dict (Python callers)."""
+    return cfg if isinstance(cfg, DictConfig) else OmegaConf.create(cfg)
+
+
 def model_spec(cfg: Any) -> tuple[str, dict[str, Any]]:
     node = _node(cfg, "model")
     name = node.pop("name", None)
@@ -43,6 +48,7 @@ def model_spec(cfg: Any) -> tuple[str, dict[str, Any]]:
 
 def prepare(cfg: Any) -> dict[str, Any]:
     """Dataset, channels, protocol, split and the three WindowSets a run needs."""
+    cfg = as_config(cfg)
     ds = open_dataset(str(cfg.dataset))
     modality = _node(cfg, "modality").get("name", "joint_velocity")
     channels = _node(cfg, "modality").get("channels") or ds.modality_channels(modality)
@@ -95,6 +101,7 @@ def _clean(obj: Any) -> Any:
 
 def run(cfg: Any, out_dir: Path) -> dict[str, Any]:
     """Train and evaluate one configuration; write metrics.json + checkpoint/ in out_dir."""
+    cfg = as_config(cfg)
     out_dir = Path(out_dir)
     t0 = time.perf_counter()
     prep = prepare(cfg)
