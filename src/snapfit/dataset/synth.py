@@ -17,6 +17,7 @@ byte-identical files. The dataset itself is written once at the end with
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -219,10 +220,8 @@ def synthesize(cfg_or_kwargs: DictConfig | Mapping[str, Any] | None, out: str | 
                     _write_audio(out, trial.meta.trial_id, audio, fs)
     if not opts.get("keep_work"):
         shutil.rmtree(work, ignore_errors=True)
-        try:
-            work.parent.rmdir()
-        except OSError:
-            pass
+        with contextlib.suppress(OSError):
+            work.parent.rmdir()  # only if no other config's cache is there
     if opts.get("plots"):
         from snapfit.dataset.plots import make_plots
 

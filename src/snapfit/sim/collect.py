@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cache, lru_cache
 from typing import Any
 
 import mujoco
@@ -54,7 +54,7 @@ class TrialSpec:
     seed: int = 0
 
 
-@lru_cache(maxsize=None)
+@cache
 def load_sensor_conf(name: str = "default") -> dict[str, Any]:
     """``conf/sensor/<name>.yaml`` as a dict (its ``defaults`` list merged first)."""
     c = OmegaConf.load(str(conf_dir() / "sensor" / f"{name}.yaml"))
@@ -103,9 +103,9 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
     nj = w.robot.n_joints
     part = w.part.scaled(f_peak=spec.f_peak_scale, friction=spec.friction_scale)
     if spec.variant == "stick_slip":
-        fr = dict(part.friction)
-        fr["static_ratio"] = spec.variant_params.get("static_ratio", 3.0)
-        part = part.scaled(friction=1.0, **{"friction": fr})
+        part = part.scaled(
+            friction_over={"static_ratio": spec.variant_params.get("static_ratio", 3.0)}
+        )
     law = SnapLaw(part)
     K = tuple(spec.stiffness or w.robot.collect_stiffness)
 
@@ -198,7 +198,8 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
             sd = d.sensordata
             f_axial = sd[fsl.start + 2] - mg * sd[gsl.start + 8]
             if law.broken:
-                outcome = "fracture"
+                # a part that landed on the rim and broke there failed by jamming first
+                outcome = "jam" if law.jammed else "fracture"
             elif law.latched and x >= part.seat_mm * 1e-3:
                 outcome = "success"
             elif abs(f_axial) > guard:
@@ -210,11 +211,14 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
                 stop_k = k
                 if insert:
                     # stop where the tool is now (a halted robot holds its pose)
-                    if outcome != "success":
-                        ctl.set_target(d.site_xpos[ctl.site].copy())
+                    # success: a light 1 mm preload keeps the part seated
+                    pre = 0.001 if outcome == "success" else 0.0
+                    ctl.set_target(d.site_xpos[ctl.site] + u * pre)
                     k_end = min(n_max, k + int(spec.post_s / TIMESTEP) + 1)
                 else:
                     k_end = min(n_max, k + int(spec.post_s / TIMESTEP) + 1)
+        elif outcome == "success" and law.broken:
+            outcome = "fracture"  # seated, then the impact/overshoot force cracked it
         if k + 1 >= k_end:
             break
     n = min(k + 1, n_max)
@@ -223,7 +227,8 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
         outcome = "no_engagement"
     facts = {
         "outcome": outcome,
-        "snap_times": [float(t) for t in law.onsets] if outcome != "fracture" else [],
+        # passed latches only: a latch that broke before its snap-through is no snap
+        "snap_times": [float(t) for t in law.onsets],
         "latch_times_all": [float(t) for t in law.onsets],
         "f_max_N": float(law.f_max),
         "jammed": bool(law.jammed),

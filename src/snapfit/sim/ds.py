@@ -184,11 +184,11 @@ class BimanualDS:
             if self.phase <= 3:
                 z = np.array([phase_of(pos[i], *self.segment(i)) for i in range(self.n)])
                 act = self.active()
-        if self.phase > 3:  # done: hold the last keyframes
+        if self.phase > 3:  # done: motion complete, every arm holds its reference
             tgt = np.array([k[3] for k in self.keyframes])
             quat = np.array([q[3] for q in self.quats])
             e = np.linalg.norm(pos - tgt, axis=1)
-            vel = -adaptive_gain(e, p)[:, None] * (pos - tgt)
+            vel = np.zeros_like(pos)
             return DSCommand(4, 0.0, z, z.copy(), tgt, vel, quat, e, act, switched)
         dz = phase_rate(z, 1.0, self.kappa, p)
         z_next = np.clip(z + dz * p.lookahead_s, 0.0, 1.0)
@@ -205,7 +205,9 @@ class BimanualDS:
         err_vec = pos - tgt
         e = np.linalg.norm(err_vec, axis=1)
         vel = -adaptive_gain(e, p)[:, None] * err_vec
-        vel[self.stopped] = 0.0
+        # A holding arm keeps its reference (no integral push against the inserting arm);
+        # a stopped arm is terminated.
+        vel[hold] = 0.0
         return DSCommand(self.phase, self.kappa, z, z_next, tgt, vel, quat, e, act, switched)
 
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cache
 from typing import Any
 
 from omegaconf import OmegaConf
@@ -78,7 +78,13 @@ class PartSpec:
         last = self.latches[-1]
         return last.start_mm + last.engage_mm + last.drop_mm
 
-    def scaled(self, f_peak: float = 1.0, friction: float = 1.0, **over: Any) -> PartSpec:
+    def scaled(
+        self,
+        f_peak: float = 1.0,
+        friction: float = 1.0,
+        friction_over: dict[str, float] | None = None,
+        **over: Any,
+    ) -> PartSpec:
         """A part-to-part variant: peak forces and friction scaled, fields overridden."""
         latches = tuple(
             Latch(la.start_mm, la.engage_mm, la.f_peak_N * f_peak, la.drop_mm, la.shape)
@@ -87,12 +93,12 @@ class PartSpec:
         fr = dict(self.friction)
         fr["coulomb_N"] *= friction
         fr["viscous_Ns_m"] *= friction
-        fr.update(over.pop("friction", {}))
+        fr.update(friction_over or {})
         kw = {**self.__dict__, "latches": latches, "friction": fr, **over}
         return PartSpec(**kw)
 
 
-@lru_cache(maxsize=None)
+@cache
 def load_part(name: str) -> PartSpec:
     path = conf_dir() / "part" / f"{name}.yaml"
     if not path.is_file():
@@ -194,10 +200,9 @@ class SnapLaw:
     def step(
         self, x: float, v: float, lat_x: float, lat_y: float, t: float
     ) -> tuple[float, float, float]:
-        if x <= 0.0:
-            if not self.contact:
-                self.last_force = 0.0
-                return 0.0, 0.0, 0.0
+        if x <= 0.0 and not self.contact:
+            self.last_force = 0.0
+            return 0.0, 0.0, 0.0
         if not self.contact:
             self.contact = True
             self.jammed = math.hypot(lat_x, lat_y) > self._capture

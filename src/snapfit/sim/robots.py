@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cache
 from importlib.resources import files
 from typing import Any
 
@@ -86,7 +86,7 @@ def conf_dir():
     return files("snapfit") / "conf"
 
 
-@lru_cache(maxsize=None)
+@cache
 def load_robot(name: str) -> RobotSpec:
     path = conf_dir() / "robot" / f"{name}.yaml"
     if not path.is_file():

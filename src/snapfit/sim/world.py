@@ -13,7 +13,7 @@ the insertion direction ``u`` points from the part into the mate, so the depth i
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import mujoco
 import numpy as np
@@ -145,7 +145,7 @@ def solve_ready(model: mujoco.MjModel, spec: RobotSpec, prefix: str = "") -> np.
     return q
 
 
-@lru_cache(maxsize=None)
+@cache
 def _ready(robot_name: str) -> tuple[np.ndarray, np.ndarray]:
     spec = load_robot(robot_name)
     m = mujoco.MjModel.from_xml_string(build_xml(spec, load_part("marker_cap"), "insert"))

@@ -10,5 +10,5 @@ end: {type: barrier, at_mm: 3.8, stiffness_N_m: 8.0e4, damping_Ns_m: 50.0}
 seat_mm: 3.6
 capture_mm: 1.2
 chamfer_stiffness_N_m: 4000.0
-break_N: 38.0           # PLA beam root at ~3% strain (assumed)
+break_N: 55.0           # PLA beam root at ~4% strain (assumed)
 modes: [[2500, 5.0, 1.0], [4700, 3.0, 0.5]]

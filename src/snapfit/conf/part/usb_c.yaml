@@ -12,7 +12,7 @@ friction: {coulomb_N: 3.0, viscous_Ns_m: 10.0, static_ratio: 1.0}   # contact sp
 # the plug's TPE overmould meets the device face: a soft, lossy seat (assumed)
 end: {type: barrier, at_mm: 6.45, stiffness_N_m: 8.0e3, damping_Ns_m: 60.0}
 seat_mm: 6.35
-capture_mm: 0.5         # USB-C shell lead-in, tight (assumed)
+capture_mm: 1.2         # USB-C shell lead-in + plug float in the grasp (assumed)
 chamfer_stiffness_N_m: 8000.0
 break_N: 45.0           # receptacle/plug damage force (assumed; USB-C spec max insertion 20 N)
 modes: [[5200, 2.0, 1.0], [8300, 1.2, 0.4]]

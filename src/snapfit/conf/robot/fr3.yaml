@@ -41,8 +41,7 @@ gripper:
 # robot-side data-collection settings
 # data-collection Cartesian impedance [N/m x3, N*m/rad x3]; D = 2 sqrt(K) (paper's alpha=2)
 collect_stiffness: [2000.0, 2000.0, 2000.0, 30.0, 30.0, 30.0]
-collision_force_N: 40.0  # force guard that halts an insertion (premature_halt), assumed (Franka's
-                         # default Cartesian collision thresholds are 20-40 N)
+collision_force_N: 30.0  # operator's force guard for delicate parts (assumed; Franka allows 5-100 N)
 # sensor models specific to this robot (see snapfit.sim.sensors)
 encoder:
   resolution_rad: 1.9e-6   # 2*pi / 2^21: FR3 absolute encoders are ~21 bit (assumed)

@@ -36,7 +36,7 @@ gripper:
   tool_length: 0.058
 # data-collection Cartesian impedance [N/m x3, N*m/rad x3]; D = 2 sqrt(K) (paper's alpha=2)
 collect_stiffness: [4000.0, 4000.0, 4000.0, 60.0, 60.0, 60.0]
-collision_force_N: 40.0
+collision_force_N: 30.0  # operator's force guard for delicate parts (assumed; Franka allows 5-100 N)
 encoder:
   resolution_rad: 1.5e-5   # 2*pi / 2^18 (assumed lower-resolution encoders)
   noise_rad: 1.0e-5        # assumed

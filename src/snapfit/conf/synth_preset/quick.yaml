@@ -8,5 +8,5 @@ workers: 2
 shard_size: 10
 annotation_jitter_ms: 0.0
 hard_negative_frac: 0.1
-misalign_sd_mm: 0.6        # fixture placement + robot repeatability, assumed
+misalign_sd_mm: 0.5        # per axis: fixture placement + robot repeatability, assumed
 approach_s: [0.6, 1.0]

@@ -1,0 +1,385 @@
+"""Bimanual world: FR3-like arm 1 holds the mate (e.g. the eyewear frame), Heal-like arm 2
+inserts the part (e.g. the lens); the arms face each other across the work cell.
+
+Built from the sim engineer's pieces (``robots.arm_xml``, ``impedance.CartesianImpedance``,
+``parts.SnapLaw``, ``sensors.JointEncoder``), nothing re-modelled here:
+
+* both parts are free bodies that start on fixtures (a weld to the world); a grasp is a
+  weld equality between the arm's load-cell body and the part, activated at pick-up while
+  the fixture weld is released (``grasp``);
+* conventions as in ``snapfit.sim.world``: the part body's origin is its interface point,
+  the mate body's origin is the groove entry, the insertion direction ``u`` points from
+  the part into the mate (here: the mate's tool axis reversed), depth
+  ``x = (p_part - p_mate) . u``; the snap law's axial and lateral forces go to the two
+  part bodies with ``xfrc_applied`` (equal and opposite), so the arms feel them through
+  the grasp welds;
+* the holding arm's joint velocities are measured the way the dataset's are
+  (``JointEncoder``: first-order velocity filter, noise, latency, the same anti-alias
+  decimator), streamed block by block at 100 Hz for the detector.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+from scipy import signal
+
+from snapfit.sim import sensors
+from snapfit.sim.impedance import CartesianImpedance
+from snapfit.sim.parts import PartSpec, SnapLaw
+from snapfit.sim.robots import RobotSpec, arm_xml, load_robot
+
+TIMESTEP = 0.001  # 1 kHz physics (design)
+HOLD, INSERT = 0, 1  # arm indices: arm 1 of the paper holds, arm 2 inserts
+PREFIX = ("fr3/", "heal/")
+# Grasp / fixture welds: the parts weigh grams, so the weld must be stiff in acceleration
+# terms to keep them within ~0.1 mm under the ~10 N snap forces (assumed, tested).
+WELD_SOLREF = "0.002 1"
+WELD_SOLIMP = "0.99 0.999 0.001"
+
+_GEOM_TYPES = {
+    int(mujoco.mjtGeom.mjGEOM_SPHERE): "sphere",
+    int(mujoco.mjtGeom.mjGEOM_CAPSULE): "capsule",
+    int(mujoco.mjtGeom.mjGEOM_CYLINDER): "cylinder",
+    int(mujoco.mjtGeom.mjGEOM_BOX): "box",
+    int(mujoco.mjtGeom.mjGEOM_ELLIPSOID): "ellipsoid",
+}
+
+
+def _v(x: Any) -> str:
+    return " ".join(f"{float(a):.9g}" for a in x)
+
+
+def quat_tool_along(direction: np.ndarray) -> np.ndarray:
+    """wxyz rotating the tool z axis onto ``direction`` (a horizontal unit vector here),
+    with the tool x axis pointing down, so both grippers stand 'upright'."""
+    z = np.asarray(direction, float) / np.linalg.norm(direction)
+    x = np.array([0.0, 0.0, -1.0])
+    x = x - z * (x @ z)
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    q = np.empty(4)
+    mujoco.mju_mat2Quat(q, np.column_stack([x, y, z]).ravel())
+    return q
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Work-cell geometry (m, world frame); see ``conf/closedloop.yaml`` for each value."""
+
+    base_hold: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    base_insert: tuple[float, float, float] = (1.1, 0.0, 0.0)
+    assembly: tuple[float, float, float] = (0.52, 0.0, 0.40)  # arm 1's tool tip at staging
+    rest_hold: tuple[float, float, float] = (0.40, -0.12, 0.48)
+    rest_insert: tuple[float, float, float] = (0.72, 0.12, 0.48)
+    fixture_hold: tuple[float, float, float] = (0.46, -0.08, 0.36)
+    fixture_insert: tuple[float, float, float] = (0.68, 0.08, 0.36)
+    approach_gap_mm: float = 6.0  # part interface -> mate entry at staging
+    overtravel_mm: float = 6.0  # commanded depth beyond the seat (a compliant push needs it)
+    mate_depth_mm: float = 8.0  # tool tip -> groove entry along arm 1's tool axis
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Layout:
+        kw = {k: (tuple(v) if isinstance(v, list | tuple) else float(v)) for k, v in d.items()}
+        return cls(**kw)
+
+
+def _part_body(name: str, pos: np.ndarray, quat: np.ndarray, mass: float, geoms: str) -> str:
+    return (
+        f'<body name="{name}" pos="{_v(pos)}" quat="{_v(quat)}"><freejoint name="{name}"/>'
+        f'<inertial pos="0 0 0" mass="{mass:.9g}" diaginertia="2e-6 2e-6 2e-6"/>{geoms}</body>'
+    )
+
+
+def build_xml(
+    hold: RobotSpec, insert: RobotSpec, part: PartSpec, lay: Layout
+) -> tuple[str, np.ndarray]:
+    """MJCF of the cell, plus u (the insertion direction, world)."""
+    u = np.array(lay.base_hold) - np.array(lay.base_insert)
+    u /= np.linalg.norm(u)  # from arm 2 towards arm 1: the part moves along u into the mate
+    yaw = np.arctan2(-u[1], -u[0])  # arm 1 faces arm 2
+    q_base_hold = [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)]
+    q_base_ins = [np.cos((yaw + np.pi) / 2), 0, 0, np.sin((yaw + np.pi) / 2)]
+    a1 = arm_xml(hold, PREFIX[HOLD], lay.base_hold, q_base_hold)
+    a2 = arm_xml(insert, PREFIX[INSERT], lay.base_insert, q_base_ins)
+    # Parts start on their fixtures, oriented like the gripper that will take them.
+    q_mate = quat_tool_along(-u)  # arm 1's tool axis points at arm 2
+    q_part = quat_tool_along(u)
+    md = lay.mate_depth_mm * 1e-3
+    # Mate (frame): its origin is the groove entry, md ahead of arm 1's tool tip; a rim of
+    # four bars around the opening plus the plate the gripper holds.
+    rim = "".join(
+        f'<geom type="box" size="{_v(s)}" pos="{_v(p)}" contype="0" conaffinity="0" mass="0" '
+        f'rgba=".15 .15 .18 1"/>'
+        for s, p in (
+            ((0.004, 0.024, 0.004), (0.024, 0, -0.004)),
+            ((0.004, 0.024, 0.004), (-0.024, 0, -0.004)),
+            ((0.024, 0.004, 0.004), (0, 0.024, -0.004)),
+            ((0.024, 0.004, 0.004), (0, -0.024, -0.004)),
+            ((0.006, 0.006, md / 2), (0, -0.024, -md / 2 - 0.004)),
+        )
+    )
+    mate_pos = np.array(lay.fixture_hold) + md * (-u)
+    part_geoms = (
+        '<geom type="cylinder" size="0.02 0.0015" pos="0 0 -0.0015" contype="0" '
+        'conaffinity="0" mass="0" rgba=".55 .75 .95 .7"/>'
+    )
+    bodies = _part_body("mate", mate_pos, q_mate, part.mate_mass_kg, rim)
+    bodies += _part_body("part", np.array(lay.fixture_insert), q_part, part.mass_kg, part_geoms)
+    stands = "".join(
+        f'<geom type="cylinder" size="0.03 {h / 2:.9g}" pos="{p[0]:.9g} {p[1]:.9g} {h / 2:.9g}" '
+        'contype="0" conaffinity="0" rgba=".6 .5 .4 1"/>'
+        for p, h in (
+            (lay.fixture_hold, lay.fixture_hold[2] - 0.03),
+            (lay.fixture_insert, lay.fixture_insert[2] - 0.03),
+        )
+    )
+    tl = [s.gripper["tool_length"] for s in (hold, insert)]
+    # Grasp welds: the part's pose in the load-cell frame is the tool tip (mate: its entry
+    # md further along the tool axis); fixture welds keep the model's initial poses.
+    eq = (
+        f'<weld name="grasp_hold" body1="{PREFIX[HOLD]}loadcell" body2="mate" active="false" '
+        f'relpose="0 0 {tl[0] + md:.9g} 1 0 0 0" solref="{WELD_SOLREF}" solimp="{WELD_SOLIMP}"/>'
+        f'<weld name="grasp_insert" body1="{PREFIX[INSERT]}loadcell" body2="part" '
+        f'active="false" relpose="0 0 {tl[1]:.9g} 1 0 0 0" solref="{WELD_SOLREF}" '
+        f'solimp="{WELD_SOLIMP}"/>'
+        f'<weld name="fixture_hold" body1="mate" solref="{WELD_SOLREF}" solimp="{WELD_SOLIMP}"/>'
+        f'<weld name="fixture_insert" body1="part" solref="{WELD_SOLREF}" '
+        f'solimp="{WELD_SOLIMP}"/>'
+    )
+    xml = f"""<mujoco model="snapfit-bimanual-{part.name}">
+<compiler angle="radian" autolimits="true"/>
+<option timestep="{TIMESTEP}" integrator="implicitfast" gravity="0 0 -9.81">
+  <flag contact="disable"/>
+</option>
+<worldbody>
+<light pos="0.5 0 3" dir="0 0 -1"/>
+<geom type="plane" size="2 2 0.1" contype="0" conaffinity="0" rgba=".85 .85 .85 1"/>
+{stands}
+{a1.body_xml}
+{a2.body_xml}
+{bodies}
+</worldbody>
+<equality>{eq}</equality>
+<actuator>
+{a1.actuator_xml}
+{a2.actuator_xml}
+</actuator>
+<sensor>
+{a1.sensor_xml}
+{a2.sensor_xml}
+</sensor>
+</mujoco>"""
+    return xml, u
+
+
+def solve_ik(
+    model: mujoco.MjModel,
+    spec: RobotSpec,
+    prefix: str,
+    pos: np.ndarray,
+    quat: np.ndarray,
+    iters: int = 500,
+) -> np.ndarray:
+    """Joint angles putting ``<prefix>ee`` at pose (pos, quat wxyz): damped least squares
+    from ``q_ready`` with a null-space posture pull, joint limits respected."""
+    data = mujoco.MjData(model)
+    n = spec.n_joints
+    jid = model.joint(f"{prefix}j0").id
+    qa, da = int(model.jnt_qposadr[jid]), int(model.jnt_dofadr[jid])
+    site = model.site(f"{prefix}ee").id
+    q_ready = np.array(spec.q_ready, float)
+    q = q_ready.copy()
+    lo = np.array([r[0] for r in spec.joint_range]) + 1e-3
+    hi = np.array([r[1] for r in spec.joint_range]) - 1e-3
+    jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+    Rg = np.empty(9)
+    mujoco.mju_quat2Mat(Rg, np.asarray(quat, float))
+    Rg = Rg.reshape(3, 3)
+    err = np.ones(6)
+    for _ in range(iters):
+        data.qpos[qa : qa + n] = q
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        R = data.site_xmat[site].reshape(3, 3)
+        e_r = 0.5 * sum(np.cross(R[:, k], Rg[:, k]) for k in range(3))
+        err = np.concatenate([pos - data.site_xpos[site], e_r])
+        if np.linalg.norm(err) < 1e-10:
+            break
+        mujoco.mj_jacSite(model, data, jacp, jacr, site)
+        J = np.vstack([jacp[:, da : da + n], jacr[:, da : da + n]])
+        step = np.clip(J.T @ np.linalg.solve(J @ J.T + 1e-6 * np.eye(6), err), -0.2, 0.2)
+        step += (np.eye(n) - np.linalg.pinv(J) @ J) @ (0.1 * (q_ready - q))
+        q = np.clip(q + step, lo, hi)
+    if np.linalg.norm(err) > 1e-5:
+        raise RuntimeError(f"IK for {prefix}ee did not converge (error {np.linalg.norm(err):.2e})")
+    return q
+
+
+class StreamingJointVel:
+    """``sensors.JointEncoder``'s velocity path, causal and block-wise at 100 Hz.
+
+    The encoder's first-order filter, its noise and latency and the shared anti-alias
+    decimator are all causal, so filtering 10 physics samples at a time with carried
+    filter state is exactly the batch computation; sample n is the value at t = n/100 s.
+    """
+
+    def __init__(self, enc: sensors.JointEncoder, n: int, rng: np.random.Generator) -> None:
+        self.enc, self.n, self.rng = enc, n, rng
+        a = np.exp(-2 * np.pi * enc.vel_cutoff_hz / sensors.PHYS_HZ)
+        self._b, self._a = np.array([1 - a]), np.array([1.0, -a])
+        self._sos = sensors.decimate.sos()
+        self._lat = int(round(enc.latency_ms))
+        self._zi_lp: np.ndarray | None = None
+        self._zi_aa: np.ndarray | None = None
+        self._delay: np.ndarray | None = None
+
+    def push(self, block: np.ndarray) -> np.ndarray:
+        """``block``: [10, n] true joint velocities at 1 kHz -> one 100 Hz sample [n]."""
+        if self._zi_lp is None:  # start-up like the batch filters: at rest on the first value
+            self._zi_lp = (-self._a[1] * block[0])[None, :]
+        v, self._zi_lp = signal.lfilter(self._b, self._a, block, axis=0, zi=self._zi_lp)
+        v = v + self.rng.normal(0.0, self.enc.vel_noise_rad_s, v.shape)
+        if self._lat > 0:
+            if self._delay is None:
+                self._delay = np.repeat(v[:1], self._lat, axis=0)
+            v = np.concatenate([self._delay, v])
+            self._delay, v = v[-self._lat :], v[: -self._lat]
+        if self._zi_aa is None:
+            self._zi_aa = signal.sosfilt_zi(self._sos)[:, :, None] * v[0][None, None, :]
+        y, self._zi_aa = signal.sosfilt(self._sos, v, axis=0, zi=self._zi_aa)
+        return y[0]
+
+
+@dataclass
+class Interface:
+    """Relative state of the part in the mate (the snap law's inputs and outputs)."""
+
+    depth: float = -1.0  # m
+    vel: float = 0.0  # m/s
+    lat: tuple[float, float] = (0.0, 0.0)  # m, part offset in the mate's x/y
+    force: float = 0.0  # N, axial
+    lat_force: tuple[float, float] = (0.0, 0.0)
+
+
+@dataclass
+class BimanualWorld:
+    """The cell plus its two impedance controllers and the insertion's snap law."""
+
+    part: PartSpec
+    layout: Layout = field(default_factory=Layout)
+    robots: tuple[str, str] = ("fr3", "heal")
+    stick_slip: bool = False
+
+    def __post_init__(self) -> None:
+        self.specs = tuple(load_robot(r) for r in self.robots)
+        xml, self.u = build_xml(self.specs[HOLD], self.specs[INSERT], self.part, self.layout)
+        self.xml = xml
+        # Tool orientations, held along the whole task: arm 1's tool axis points at arm 2.
+        self.quat = (quat_tool_along(-self.u), quat_tool_along(self.u))
+        self.model = mujoco.MjModel.from_xml_string(xml)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self.ctl = [
+            CartesianImpedance(m, self.data, self.specs[i], prefix=PREFIX[i]) for i in (0, 1)
+        ]
+        self.site = [m.site(f"{p}ee").id for p in PREFIX]
+        self.mate, self.part_id = m.body("mate").id, m.body("part").id
+        self.eq = {m.equality(i).name: i for i in range(m.neq)}
+        jid = m.joint(f"{PREFIX[HOLD]}j0").id
+        n = self.specs[HOLD].n_joints
+        self.hold_dof = slice(int(m.jnt_dofadr[jid]), int(m.jnt_dofadr[jid]) + n)
+        self.hold_qadr = slice(int(m.jnt_qposadr[jid]), int(m.jnt_qposadr[jid]) + n)
+        self.law = SnapLaw(self.part, stick_slip=self.stick_slip)
+        self.iface = Interface()
+        self.t = 0.0
+        self.contact_on = False  # the snap law is evaluated only in the insertion phase
+
+    # -- set-up -------------------------------------------------------------------------
+    def place_arms(self, rest: tuple[np.ndarray, np.ndarray]) -> None:
+        """IK both arms to their rest poses (tool axes along the insertion line) and
+        start the impedance targets there."""
+        d = self.data
+        for i in (HOLD, INSERT):
+            q = solve_ik(self.model, self.specs[i], PREFIX[i], np.asarray(rest[i]), self.quat[i])
+            jid = self.model.joint(f"{PREFIX[i]}j0").id
+            qa = int(self.model.jnt_qposadr[jid])
+            d.qpos[qa : qa + len(q)] = q
+            self.ctl[i].q_post = q.copy()  # the null-space posture: the IK solution
+        mujoco.mj_forward(self.model, d)
+        for c in self.ctl:
+            c.hold_current()
+
+    def grasp(self, arm: int) -> None:
+        """Close the gripper: weld the part to the load cell, release the fixture."""
+        name = ("hold", "insert")[arm]
+        self.data.eq_active[self.eq[f"grasp_{name}"]] = 1
+        self.data.eq_active[self.eq[f"fixture_{name}"]] = 0
+
+    # -- state ----------------------------------------------------------------------------
+    def ee_pos(self) -> np.ndarray:
+        return np.stack([self.data.site_xpos[s] for s in self.site])
+
+    def ee_quat(self, arm: int) -> np.ndarray:
+        q = np.empty(4)
+        mujoco.mju_mat2Quat(q, self.data.site_xmat[self.site[arm]])
+        return q
+
+    def hold_joint_vel(self) -> np.ndarray:
+        return self.data.qvel[self.hold_dof]
+
+    # -- physics --------------------------------------------------------------------------
+    def _interface(self) -> None:
+        """Snap law between part and mate, applied as equal and opposite forces."""
+        d = self.data
+        R = d.xmat[self.mate].reshape(3, 3)
+        u = -R[:, 2]  # into the mate: against its opening (the mate's z faces the part)
+        rel = d.xpos[self.part_id] - d.xpos[self.mate]
+        x = float(rel @ u)
+        lat_x, lat_y = float(rel @ R[:, 0]), float(rel @ R[:, 1])
+        vrel = d.cvel[self.part_id, 3:] - d.cvel[self.mate, 3:]  # linear part of cvel (at com)
+        v = float(vrel @ u)
+        f, fx, fy = self.law.step(x, v, lat_x, lat_y, self.t)
+        it = self.iface
+        it.depth, it.vel, it.lat, it.force, it.lat_force = x, v, (lat_x, lat_y), f, (fx, fy)
+        F = -f * u + fx * R[:, 0] + fy * R[:, 1]  # on the part: pushed back out, centred
+        d.xfrc_applied[self.part_id, :3] = F
+        d.xfrc_applied[self.mate, :3] = -F
+
+    def step(self) -> None:
+        """One 1 kHz physics step with both controllers and the snap law."""
+        m, d = self.model, self.data
+        mujoco.mj_step1(m, d)
+        self.ctl[HOLD].apply()
+        self.ctl[INSERT].apply()
+        if self.contact_on:
+            self._interface()
+        mujoco.mj_step2(m, d)
+        self.t += TIMESTEP
+
+    # -- for the episode log ------------------------------------------------------------
+    def logged_bodies(self) -> list[int]:
+        m = self.model
+        return [b for b in range(1, m.nbody) if m.body_geomnum[b] > 0 and m.body_mocapid[b] < 0]
+
+    def geoms_of(self, body: int) -> list[dict[str, Any]]:
+        m = self.model
+        out = []
+        for g in range(int(m.body_geomadr[body]), int(m.body_geomadr[body] + m.body_geomnum[body])):
+            typ = _GEOM_TYPES.get(int(m.geom_type[g]))
+            if typ is None:
+                continue
+            size = {"sphere": 1, "capsule": 2, "cylinder": 2}.get(typ, 3)
+            out.append(
+                {
+                    "type": typ,
+                    "size": [float(s) for s in m.geom_size[g][:size]],
+                    "pos": [float(s) for s in m.geom_pos[g]],
+                    "quat": [float(s) for s in m.geom_quat[g]],
+                    "rgba": [float(s) for s in m.geom_rgba[g]],
+                }
+            )
+        return out

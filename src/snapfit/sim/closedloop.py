@@ -1,0 +1,731 @@
+"""``snapfit closedloop``: bimanual pick / transport / insert with a detector in the loop.
+
+One trial (``run_trial``): the DS planner (``snapfit.sim.ds``) drives both arms at 100 Hz
+through the three phases; its velocity command is integrated into each arm's Cartesian
+impedance reference (x_ref, with D x_ref' as feed-forward), the 1 kHz physics runs the
+snap law between the parts, and the holding arm's measured joint velocities stream to the
+detector at 100 Hz (gated to the insertion phase, as the paper recommends). Controllers:
+
+* ``position`` — stiff Cartesian servo on both arms (``controller.k_trans``);
+* ``impedance`` — fixed Cartesian impedance K0 on both arms;
+* ``vic`` — K0 until the first detection t_s; then the holding arm's insertion-axis
+  stiffness follows the VIC schedule with D = alpha sqrt(K) (lateral axes keep K0) and
+  the inserting arm stops (the DS stops commanding it: its reference freezes).
+
+A job writes ``summary.json``, ``trials.csv``, ``table.md|csv``, PNGs and one episode
+directory per trial (``snapfit.sim.episode``) under its output dir; a multirun's
+``SweepTable`` callback (and every finishing job) rebuilds ``table.md|csv`` and the
+contact-force figure for the whole sweep, with the paper's numbers beside ours.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from snapfit.errors import SnapfitError
+from snapfit.sim import sensors
+from snapfit.sim.bimanual import HOLD, INSERT, BimanualWorld, Layout, StreamingJointVel
+from snapfit.sim.ds import BimanualDS, DSParams
+from snapfit.sim.episode import Episode, save_episode
+from snapfit.sim.parts import load_part
+from snapfit.sim.vic import StiffnessSchedule, VICParams, plot_schedules
+
+CONTROLLERS = ("position", "impedance", "vic")
+DETECTORS = ("oracle", "none", "checkpoint")
+# The paper's Table "Ablation on insertion scheme" (lens-frame, 15 trials) and DS table.
+PAPER_SCHEMES = {
+    "position": ("6/15 (40%)", "25.1 +- 3.8"),
+    "impedance": ("11/15 (73%)", "22.4 +- 4.2"),
+    "vic": ("15/15 (100%)", "16.3 +- 3.1"),
+}
+PAPER_DS = {"eps_sync_mm": "2.1 +- 0.9", "eps_dec_mm": "2.6 +- 1.1"}
+INSERT_AXIS = 2  # the impedance target frame's z is the tool (= insertion) axis
+
+
+@dataclass(frozen=True)
+class ControllerCfg:
+    name: str
+    k_trans: float  # N/m, all three translational axes of both arms
+    k_rot: float  # N m/rad
+    d_rot: float  # N m s/rad
+
+    def __post_init__(self) -> None:
+        if self.name not in CONTROLLERS:
+            raise SnapfitError(f"controller must be one of {CONTROLLERS}, got {self.name!r}")
+
+
+@dataclass(frozen=True)
+class DetectorCfg:
+    name: str
+    delay_ms: float = 20.0  # oracle: true onset + this delay
+    path: str | None = None  # checkpoint directory (or a train out dir holding checkpoint/)
+    label: str = ""  # how tables call it (snapnet, cnn1d ...)
+    refractory_s: float = 1.0
+    tolerance_s: float = 0.3  # a detection later than onset + this is a miss
+
+
+@dataclass(frozen=True)
+class TrialCfg:
+    part: str
+    controller: ControllerCfg
+    detector: DetectorCfg
+    ds: DSParams
+    vic: VICParams
+    layout: Layout
+    misalignment_mm: float
+    seed: int
+    robots: tuple[str, str] = ("fr3", "heal")
+    settle_s: float = 1.0
+    phase3_timeout_s: float = 40.0
+    max_s: float = 150.0
+
+
+def trial_cfg(cfg: DictConfig) -> TrialCfg:
+    c = OmegaConf.to_container(cfg, resolve=True)
+    assert isinstance(c, dict)
+    ctl, det = c["controller"], c["detector"]
+    if det.get("name") not in DETECTORS:
+        raise SnapfitError(f"detector must be one of {DETECTORS} (or a checkpoint preset)")
+    try:
+        return TrialCfg(
+            part=str(c["part"]),
+            controller=ControllerCfg(
+                str(ctl["name"]), float(ctl["k_trans"]), float(ctl["k_rot"]), float(ctl["d_rot"])
+            ),
+            detector=DetectorCfg(
+                name=str(det["name"]),
+                delay_ms=float(det.get("delay_ms", 20.0)),
+                path=det.get("path"),
+                label=str(det.get("label") or det["name"]),
+                refractory_s=float(det.get("refractory_s", 1.0)),
+                tolerance_s=float(det.get("tolerance_s", 0.3)),
+            ),
+            ds=DSParams(**c["ds"]),
+            vic=VICParams(**c["vic"]),
+            layout=Layout.from_dict(c["layout"]),
+            misalignment_mm=float(c["misalignment_mm"]),
+            seed=int(c["seed"]),
+            robots=tuple(c["robots"]),  # type: ignore[arg-type]
+            settle_s=float(c["episode"]["settle_s"]),
+            phase3_timeout_s=float(c["episode"]["phase3_timeout_s"]),
+            max_s=float(c["episode"]["max_s"]),
+        )
+    except (TypeError, ValueError) as e:
+        raise SnapfitError(f"bad closedloop config: {e}") from None
+
+
+# -- detectors -------------------------------------------------------------------------------
+def checkpoint_dir(path: str | None) -> Path:
+    if not path:
+        raise SnapfitError("detector=checkpoint needs detector.path=DIR (a model checkpoint)")
+    p = Path(path)
+    if (p / "checkpoint" / "config.json").is_file():  # a `snapfit train out=DIR` directory
+        p = p / "checkpoint"
+    if not (p / "config.json").is_file():
+        raise SnapfitError("no model checkpoint here (train one with `snapfit train`)", p)
+    return p
+
+
+class _Detector:
+    """Uniform wrapper: ``step(t, sample, gate_open, onset) -> (p, event, step_seconds)``."""
+
+    def __init__(self, cfg: DetectorCfg, n_joints: int) -> None:
+        self.cfg = cfg
+        self.threshold = float("nan")
+        self.stream = None
+        self.index: np.ndarray | None = None
+        if cfg.name == "checkpoint":
+            from snapfit.models import StreamingDetector, load
+
+            det = load(checkpoint_dir(cfg.path))
+            names = [f"joint_vel_{j}" for j in range(n_joints)]
+            missing = [c for c in det.channels if c not in names]
+            if missing:
+                raise SnapfitError(
+                    f"detector needs channels {missing}; the closed loop feeds the holding "
+                    f"arm's joint velocities ({names[0]}..{names[-1]}) as in the paper",
+                    cfg.path,
+                )
+            self.index = np.array([names.index(c) for c in det.channels])
+            self.threshold = float(det.threshold)
+            self.stream = StreamingDetector(det, refractory_s=cfg.refractory_s)
+        self.fired = False
+
+    def step(
+        self, t: float, sample: np.ndarray, gate_open: bool, onset: float | None
+    ) -> tuple[float, bool, float]:
+        if self.cfg.name == "none":
+            return float("nan"), False, 0.0
+        if self.cfg.name == "oracle":
+            hit = onset is not None and gate_open and not self.fired
+            hit = hit and t >= onset + self.cfg.delay_ms * 1e-3 - 1e-9
+            self.fired |= hit
+            return float(hit), hit, 0.0
+        assert self.stream is not None and self.index is not None
+        out = self.stream.step(sample[self.index].astype(np.float32), gate_open=gate_open)
+        return float(out.p), bool(out.event), float(out.latency_s)
+
+
+# -- one trial -------------------------------------------------------------------------------
+def _perception_error(rng: np.random.Generator, radius_mm: float, u: np.ndarray) -> np.ndarray:
+    """Uniform in a disc of ``radius_mm`` perpendicular to the insertion axis (m)."""
+    a = np.cross(u, [0.0, 0.0, 1.0])
+    a /= np.linalg.norm(a)
+    b = np.cross(u, a)
+    r = radius_mm * 1e-3 * np.sqrt(rng.uniform())
+    th = rng.uniform(0, 2 * np.pi)
+    return r * (np.cos(th) * a + np.sin(th) * b)
+
+
+def keyframes(w: BimanualWorld, delta: np.ndarray) -> list[np.ndarray]:
+    """p^(1..4) of both arms' tool tips ("Experimental Setup"): rest, grasp, staging,
+    hold (arm 1, = staging) / end of insertion (arm 2). Arm 2's staging carries the
+    perception error ``delta`` (where it believes the mate is)."""
+    L = w.layout
+    u = w.u
+    entry = np.array(L.assembly) - L.mate_depth_mm * 1e-3 * u  # groove entry at staging
+    stage2 = entry - L.approach_gap_mm * 1e-3 * u + delta
+    end2 = entry + (w.part.seat_mm + L.overtravel_mm) * 1e-3 * u + delta
+    k1 = np.array([L.rest_hold, L.fixture_hold, L.assembly, L.assembly], float)
+    k2 = np.array([L.rest_insert, L.fixture_insert, stage2, end2], float)
+    return [k1, k2]
+
+
+@dataclass
+class TrialResult:
+    metrics: dict[str, Any]
+    episode: Episode
+    aligned_force: np.ndarray  # contact force on a fixed grid around the snap onset
+
+
+ALIGN_T = np.arange(-0.5, 1.5, 0.01)  # s around the true onset, for the force figure
+
+
+def run_trial(c: TrialCfg, trial: int) -> TrialResult:
+    """Simulate one pick-transport-insert episode; deterministic for (c, trial)."""
+    wall0 = time.perf_counter()
+    part = load_part(c.part)
+    w = BimanualWorld(part, c.layout, c.robots)
+    rng = np.random.default_rng([c.seed, trial])
+    delta = _perception_error(rng, c.misalignment_mm, w.u)
+    kf = keyframes(w, delta)
+    w.place_arms((kf[HOLD][0], kf[INSERT][0]))
+    quats = [np.tile(w.quat[i], (4, 1)) for i in (HOLD, INSERT)]
+    ds = BimanualDS(kf, quats, c.ds)
+    ctl = c.controller
+    for arm in w.ctl:
+        arm.alpha = c.vic.alpha
+        arm.rot_damping = ctl.d_rot
+        arm.set_stiffness([ctl.k_trans] * 3 + [ctl.k_rot] * 3)
+    sched = StiffnessSchedule(c.vic)
+    spec = w.specs[HOLD]
+    n = spec.n_joints
+    enc = sensors.JointEncoder(**spec.encoder)
+    sensor = StreamingJointVel(enc, n, np.random.default_rng([c.seed, trial, 1]))
+    det = _Detector(c.detector, n)
+    sub = int(round(1.0 / (c.ds.rate_hz * w.model.opt.timestep)))
+    block = np.empty((sub, n))
+    x_ref = w.ee_pos().copy()
+    bodies = w.logged_bodies()
+    act0 = [a.act0 for a in w.ctl]
+    R = np.empty(9)
+
+    log: dict[str, list] = {k: [] for k in ("t", "pos", "quat", "force", "K", "z", "err", "p",
+                                            "phase", "depth", "gate")}
+    detections: list[float] = []
+    det_lat: list[float] = []
+    gated_events: list[float] = []
+    t_end = c.max_s
+    t_phase3: float | None = None
+    t_trigger: float | None = None
+    sync_err: list[float] = []
+    dec_err: list[float] = []
+    n_ticks = int(round(c.max_s * c.ds.rate_hz))
+    for _ in range(n_ticks):
+        pos = w.ee_pos()
+        cmd = ds.step(pos)
+        if cmd.switched:
+            if cmd.phase == 2:  # pick-up done: close both grippers
+                w.grasp(HOLD)
+                w.grasp(INSERT)
+            elif cmd.phase == 3:
+                w.contact_on = True
+                t_phase3 = w.t
+                t_end = min(t_end, w.t + c.phase3_timeout_s)
+            elif cmd.phase == 4:
+                t_end = min(t_end, w.t + c.settle_s)
+        if cmd.phase in (1, 2):
+            sync_err.append(float(cmd.err.mean()))
+        elif cmd.phase == 3 and t_trigger is None:
+            dec_err.append(float(cmd.err[INSERT]))
+        x_ref += cmd.vel / c.ds.rate_hz
+        for i, arm in enumerate(w.ctl):
+            arm.set_target(x_ref[i], cmd.quat[i])
+            # feed-forward D x_ref' in the target frame (the damper's reference velocity)
+            mujoco.mju_quat2Mat(R, cmd.quat[i])
+            w.data.ctrl[act0[i] : act0[i] + 3] = arm.D[:3] * (R.reshape(3, 3).T @ cmd.vel[i])
+        fmax_block = 0.0
+        for j in range(sub):
+            if sched.t_s is not None:
+                k, d = sched.at(w.t)
+                w.ctl[HOLD].set_axis(INSERT_AXIS, k, d)
+            w.step()
+            block[j] = w.hold_joint_vel()
+            fmax_block = max(fmax_block, w.iface.force)
+        sample = sensor.push(block)
+        gate = ds.phase == 3
+        onset = w.law.onsets[0] if w.law.onsets else None
+        p, event, step_s = det.step(w.t, sample, gate, onset)
+        if step_s:
+            det_lat.append(step_s)
+        if event:
+            gated_events.append(w.t)
+            if t_trigger is None:
+                detections.append(w.t)
+                if ctl.name == "vic":
+                    t_trigger = w.t
+                    sched.trigger(w.t)
+                    # motion termination: the DS stops commanding arm 2, so its impedance
+                    # equilibrium x_ref freezes (what a stopped velocity command means)
+                    ds.stop(INSERT)
+                    w.data.ctrl[act0[INSERT] : act0[INSERT] + 3] = 0.0
+                    t_end = min(t_end, w.t + c.settle_s)
+            else:
+                detections.append(w.t)
+        if w.law.broken:
+            t_end = min(t_end, w.t + 0.3)
+        log["t"].append(w.t)
+        log["pos"].append(w.data.xpos[bodies].copy())
+        log["quat"].append(w.data.xquat[bodies].copy())
+        log["force"].append(fmax_block)
+        log["K"].append(w.ctl[HOLD].K[INSERT_AXIS])
+        log["z"].append(cmd.z.copy())
+        log["err"].append(cmd.err.copy())
+        log["p"].append(p)
+        log["phase"].append(cmd.phase)
+        log["depth"].append(w.iface.depth if w.contact_on else np.nan)
+        log["gate"].append(gate)
+        if w.t >= t_end - 1e-9:
+            break
+    wall = time.perf_counter() - wall0
+    law = w.law
+    onset = law.onsets[0] if law.onsets else None
+    if law.broken:
+        outcome = "fracture"
+    elif law.jammed:
+        outcome = "jam"
+    elif law.latched:
+        outcome = "success"
+    elif t_trigger is not None and onset is None:
+        outcome = "premature_halt"  # a false trigger stopped the insertion before the snap
+    else:
+        outcome = "no_engagement"
+    latency = None
+    false_trig = 0
+    for te in gated_events:
+        if onset is not None and onset <= te <= onset + c.detector.tolerance_s:
+            if latency is None:
+                latency = te - onset
+        else:
+            false_trig += 1
+    t_arr = np.asarray(log["t"])
+    force = np.asarray(log["force"])
+    aligned = (
+        np.interp(ALIGN_T + onset, t_arr, force, left=np.nan, right=np.nan)
+        if onset is not None
+        else np.full(ALIGN_T.shape, np.nan)
+    )
+    sim_s = float(w.t)
+    lat = np.asarray(det_lat) if det_lat else np.zeros(1)
+    metrics: dict[str, Any] = {
+        "trial": trial,
+        "part": c.part,
+        "controller": ctl.name,
+        "detector": c.detector.label,
+        "vic_schedule": c.vic.schedule,
+        "seed": c.seed,
+        "misalignment_mm": float(np.linalg.norm(delta) * 1e3),
+        "outcome": outcome,
+        "success": outcome == "success",
+        "F_max_N": float(law.f_max),
+        "snap_onset_s": onset,
+        "detected": latency is not None,
+        "latency_ms": None if latency is None else latency * 1e3,
+        "false_triggers": false_trig,
+        "trigger_s": t_trigger,
+        "eps_sync_mm": float(np.mean(sync_err) * 1e3) if sync_err else None,
+        "eps_dec_mm": float(np.mean(dec_err) * 1e3) if dec_err else None,
+        "t_phase3_s": t_phase3,
+        "sim_s": sim_s,
+        "wall_s": wall,
+        "rtf": sim_s / wall,
+        "det_step_p50_ms": float(np.percentile(lat, 50) * 1e3),
+        "det_step_p99_ms": float(np.percentile(lat, 99) * 1e3),
+    }
+    z = np.asarray(log["z"])
+    err = np.asarray(log["err"])
+    seg = [np.linalg.norm(np.diff(k, axis=0), axis=1) for k in kf]
+    phase = np.asarray(log["phase"])
+    seg_len = np.stack(
+        [np.where(phase <= 3, s[np.clip(phase, 1, 3) - 1], s[2]) for s in seg], axis=1
+    )
+    ep = Episode(
+        t=t_arr,
+        body_names=[w.model.body(b).name for b in bodies],
+        body_pos=np.asarray(log["pos"]),
+        body_quat=np.asarray(log["quat"]),
+        geoms=[w.geoms_of(b) for b in bodies],
+        contact_force=force,
+        stiffness=np.asarray(log["K"]),
+        phases=z,
+        detections=detections,
+        snap_times=list(law.onsets),
+        meta={**metrics, "perception_error_m": delta.tolist(), "keyframes": [k.tolist() for k in kf]},
+        series={
+            "p": np.asarray(log["p"], float),
+            "err_1": err[:, 0],
+            "err_2": err[:, 1],
+            "err_norm_1": err[:, 0] / np.maximum(seg_len[:, 0], 1e-9),
+            "err_norm_2": err[:, 1] / np.maximum(seg_len[:, 1], 1e-9),
+            "phase": phase.astype(float),
+            "depth_mm": np.asarray(log["depth"]) * 1e3,
+            "gate": np.asarray(log["gate"], float),
+        },
+    )
+    return TrialResult(metrics, ep, aligned)
+
+
+# -- aggregation -------------------------------------------------------------------------------
+def _ms(xs: list[float | None]) -> tuple[float, float, int]:
+    v = np.array([x for x in xs if x is not None], float)
+    if v.size == 0:
+        return float("nan"), float("nan"), 0
+    return float(v.mean()), float(v.std()), int(v.size)
+
+
+def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    n = len(rows)
+    ok = sum(r["success"] for r in rows)
+    f = _ms([r["F_max_N"] for r in rows])
+    lat = _ms([r["latency_ms"] for r in rows])
+    sync = _ms([r["eps_sync_mm"] for r in rows])
+    dec = _ms([r["eps_dec_mm"] for r in rows])
+    outcomes: dict[str, int] = {}
+    for r in rows:
+        outcomes[r["outcome"]] = outcomes.get(r["outcome"], 0) + 1
+    sim = sum(r["sim_s"] for r in rows)
+    wall = sum(r["wall_s"] for r in rows)
+    r0 = rows[0]
+    return {
+        "part": r0["part"],
+        "controller": r0["controller"],
+        "detector": r0["detector"],
+        "vic_schedule": r0["vic_schedule"],
+        "trials": n,
+        "successes": ok,
+        "outcomes": outcomes,
+        "F_max_mean_N": f[0],
+        "F_max_std_N": f[1],
+        "detected": sum(r["detected"] for r in rows),
+        "latency_mean_ms": lat[0],
+        "latency_std_ms": lat[1],
+        "false_triggers": sum(r["false_triggers"] for r in rows),
+        "eps_sync_mean_mm": sync[0],
+        "eps_sync_std_mm": sync[1],
+        "eps_dec_mean_mm": dec[0],
+        "eps_dec_std_mm": dec[1],
+        "sim_s": sim,
+        "wall_s": wall,
+        "rtf": sim / wall if wall else float("nan"),
+        "det_step_p99_ms": max(r["det_step_p99_ms"] for r in rows),
+    }
+
+
+TABLE_COLS = (
+    "controller", "detector", "schedule", "success", "paper success", "F_max (N)",
+    "paper F_max (N)", "outcomes", "detected", "latency (ms)", "false triggers",
+    "eps_sync (mm)", "eps_dec (mm)", "RTF",
+)
+
+
+def _pm(m: float, s: float, fmt: str = ".1f") -> str:
+    return "n/a" if not np.isfinite(m) else f"{m:{fmt}} +- {s:{fmt}}"
+
+
+def table_rows(summaries: list[dict[str, Any]]) -> list[dict[str, str]]:
+    order = {c: i for i, c in enumerate(CONTROLLERS)}
+    rows = []
+    for s in sorted(summaries, key=lambda s: (order[s["controller"]], s["detector"],
+                                              s["vic_schedule"])):
+        paper = PAPER_SCHEMES[s["controller"]] if s["part"] == "lens_frame" else ("-", "-")
+        n, ok = s["trials"], s["successes"]
+        rows.append({
+            "controller": s["controller"],
+            "detector": s["detector"],
+            "schedule": s["vic_schedule"] if s["controller"] == "vic" else "-",
+            "success": f"{ok}/{n} ({100 * ok / n:.0f}%)",
+            "paper success": paper[0],
+            "F_max (N)": _pm(s["F_max_mean_N"], s["F_max_std_N"]),
+            "paper F_max (N)": paper[1],
+            "outcomes": " ".join(f"{k}:{v}" for k, v in sorted(s["outcomes"].items())),
+            "detected": f"{s['detected']}/{n}",
+            "latency (ms)": _pm(s["latency_mean_ms"], s["latency_std_ms"], ".0f"),
+            "false triggers": str(s["false_triggers"]),
+            "eps_sync (mm)": _pm(s["eps_sync_mean_mm"], s["eps_sync_std_mm"]),
+            "eps_dec (mm)": _pm(s["eps_dec_mean_mm"], s["eps_dec_std_mm"]),
+            "RTF": f"{s['rtf']:.1f}x",
+        })
+    return rows
+
+
+def _atomic_text(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def write_table(out: Path, summaries: list[dict[str, Any]]) -> Path:
+    rows = table_rows(summaries)
+    part = summaries[0]["part"]
+    head = (
+        f"# Insertion schemes on {part} ({summaries[0]['trials']} trials per row)\n\n"
+        "Paper columns: Table 'Ablation on insertion scheme' (lens-frame only). "
+        f"Paper DS table: eps_sync {PAPER_DS['eps_sync_mm']} mm, "
+        f"eps_dec {PAPER_DS['eps_dec_mm']} mm.\n\n"
+    )
+    md = "| " + " | ".join(TABLE_COLS) + " |\n|" + "---|" * len(TABLE_COLS) + "\n"
+    md += "".join("| " + " | ".join(r[c] for c in TABLE_COLS) + " |\n" for r in rows)
+    # F_max change relative to fixed impedance with the same part (the paper's ~30% claim)
+    base = [s for s in summaries if s["controller"] == "impedance"]
+    if base:
+        b = base[0]["F_max_mean_N"]
+        lines = [
+            f"- {s['controller']}/{s['detector']}: F_max {100 * (s['F_max_mean_N'] / b - 1):+.0f}%"
+            " vs fixed impedance"
+            for s in summaries
+            if s["controller"] != "impedance" and np.isfinite(s["F_max_mean_N"])
+        ]
+        md += "\n" + "\n".join(lines) + "\n" if lines else ""
+    _atomic_text(out / "table.md", head + md)
+    buf = io.StringIO()
+    wr = csv.DictWriter(buf, fieldnames=list(TABLE_COLS))
+    wr.writeheader()
+    wr.writerows(rows)
+    _atomic_text(out / "table.csv", buf.getvalue())
+    return out / "table.md"
+
+
+# -- figures ------------------------------------------------------------------------------------
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path: Path) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.partial.png")
+    fig.savefig(tmp, dpi=110)
+    _plt().close(fig)
+    os.replace(tmp, path)
+
+
+def plot_forces(path: Path, groups: list[tuple[str, np.ndarray, float]]) -> None:
+    """Contact force vs time around the true snap onset, one panel per job."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(groups), figsize=(4.2 * len(groups), 3.4), sharey=True,
+                             squeeze=False)
+    for ax, (title, traces, brk) in zip(axes[0], groups, strict=True):
+        for tr in traces:
+            ax.plot(ALIGN_T * 1e3, tr, lw=0.8, alpha=0.6)
+        if len(traces):
+            ax.plot(ALIGN_T * 1e3, np.nanmean(traces, axis=0), "k", lw=2, label="mean")
+        ax.axhline(brk, color="r", ls="--", lw=1, label="break force")
+        ax.axvline(0, color="k", ls=":", lw=0.8)
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel("time from snap onset (ms)")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("contact force (N)")
+    axes[0][0].legend(fontsize=8)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def plot_ds(path: Path, ep: Episode) -> None:
+    """Normalised tracking error and phase progress per arm, phases shaded (paper's DS fig)."""
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    t = ep.t
+    ph = ep.series["phase"]
+    shades = {1: 0.93, 2: 0.82, 3: 0.68}
+    for ax in (a1, a2):
+        for k, g in shades.items():
+            sel = ph == k
+            if sel.any():
+                ax.axvspan(t[sel][0], t[sel][-1], color=str(g), zorder=0)
+    for i, (name, col) in enumerate((("FR3-like (holds)", "tab:red"), ("Heal-like (inserts)",
+                                                                       "tab:blue"))):
+        a1.plot(t, ep.series[f"err_norm_{i + 1}"], color=col, label=name)
+        a2.plot(t, ep.phases[:, i], color=col, label=name)
+    a1.set_ylabel("normalised error E_i / segment")
+    a2.set_ylabel("phase z_i")
+    a2.set_xlabel("time (s); shaded: phase 1 / 2 / 3")
+    a1.legend(fontsize=8)
+    a1.set_title(f"DS coordination ({ep.meta['controller']}, trial {ep.meta['trial']})",
+                 fontsize=9)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+# -- jobs and sweeps ---------------------------------------------------------------------------
+def _run_one(c: TrialCfg, trial: int, ep_dir: Path | None) -> tuple[dict, np.ndarray]:
+    import torch
+
+    torch.set_num_threads(1)
+    res = run_trial(c, trial)
+    if ep_dir is not None:
+        save_episode(res.episode, ep_dir / f"trial-{trial:03d}")
+    if trial == 0 and ep_dir is not None:
+        plot_ds(ep_dir.parent / "ds_tracking.png", res.episode)
+    return res.metrics, res.aligned_force
+
+
+def run_job(c: TrialCfg, trials: int, out: Path, workers: int = 1, save: bool = True,
+            plots: bool = True, progress: bool = True) -> dict[str, Any]:
+    out.mkdir(parents=True, exist_ok=True)
+    ep_dir = out / "episodes" if save else None
+    if workers > 1:
+        from joblib import Parallel, delayed
+
+        res = Parallel(n_jobs=workers)(delayed(_run_one)(c, k, ep_dir) for k in range(trials))
+    else:
+        res = []
+        for k in range(trials):
+            res.append(_run_one(c, k, ep_dir))
+            if progress:
+                m = res[-1][0]
+                print(
+                    f"  trial {k}: {m['outcome']:<14} F_max {m['F_max_N']:5.1f} N  "
+                    f"latency {m['latency_ms'] if m['latency_ms'] is None else round(m['latency_ms'])}"
+                    f" ms  sim {m['sim_s']:.1f} s  RTF {m['rtf']:.1f}x",
+                    flush=True,
+                )
+    rows = [r[0] for r in res]
+    summary = summarise(rows)
+    doc = {"summary": summary, "trials": rows, "config": _cfg_doc(c)}
+    _atomic_text(out / "summary.json", json.dumps(doc, indent=1, default=_json_default) + "\n")
+    np.save(out / "aligned_force.npy", np.stack([r[1] for r in res]))
+    buf = io.StringIO()
+    wr = csv.DictWriter(buf, fieldnames=list(rows[0]))
+    wr.writeheader()
+    wr.writerows(rows)
+    _atomic_text(out / "trials.csv", buf.getvalue())
+    write_table(out, [summary])
+    if plots:
+        title = f"{c.controller.name} / {c.detector.label}"
+        plot_forces(out / "contact_force.png", [(title, np.stack([r[1] for r in res]),
+                                                 load_part(c.part).break_N)])
+        plot_schedules(out / "vic_schedule.png", c.vic)
+    return summary
+
+
+def _json_default(x: Any) -> Any:
+    if isinstance(x, np.generic):
+        return x.item()
+    raise TypeError(type(x))
+
+
+def _cfg_doc(c: TrialCfg) -> dict[str, Any]:
+    from dataclasses import asdict
+
+    return asdict(c)
+
+
+def aggregate_sweep(sweep_dir: Path) -> Path | None:
+    """Rebuild the sweep's table and contact-force figure from every finished job."""
+    jobs = sorted(p.parent for p in Path(sweep_dir).glob("*/summary.json"))
+    if not jobs:
+        return None
+    sums, groups = [], []
+    for j in jobs:
+        doc = json.loads((j / "summary.json").read_text())
+        s = doc["summary"]
+        sums.append(s)
+        f = j / "aligned_force.npy"
+        if f.is_file():
+            title = f"{s['controller']} / {s['detector']}"
+            if s["controller"] == "vic":
+                title += f" ({s['vic_schedule']})"
+            groups.append((title, np.load(f), load_part(s["part"]).break_N))
+    path = write_table(Path(sweep_dir), sums)
+    if groups:
+        plot_forces(Path(sweep_dir) / "contact_force.png", groups)
+    return path
+
+
+try:  # a hydra callback so `-m` sweeps end with one table for all their jobs
+    from hydra.experimental.callback import Callback
+
+    class SweepTable(Callback):
+        def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+            path = aggregate_sweep(Path(config.hydra.sweep.dir))
+            if path is not None:
+                print(f"sweep table: {path}")
+
+except ImportError:  # pragma: no cover - hydra is a dependency
+    pass
+
+
+def _output_dir(cfg: DictConfig) -> tuple[Path, Path | None]:
+    """(job dir, sweep dir or None)."""
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    try:
+        hc = HydraConfig.get()
+    except ValueError:
+        return Path(cfg.out), None
+    if hc.mode == RunMode.MULTIRUN:
+        return Path(hc.runtime.output_dir), Path(hc.sweep.dir)
+    return Path(cfg.out), None
+
+
+def main(cfg: DictConfig) -> dict[str, Any]:
+    c = trial_cfg(cfg)
+    load_part(c.part)  # unknown part -> one-line error before any work
+    if c.detector.name == "checkpoint":
+        checkpoint_dir(c.detector.path)
+    trials = int(cfg.trials)
+    if trials < 1:
+        raise SnapfitError("trials must be >= 1")
+    out, sweep = _output_dir(cfg)
+    print(
+        f"closedloop: {c.part} controller={c.controller.name} detector={c.detector.label} "
+        f"trials={trials} -> {out}",
+        flush=True,
+    )
+    s = run_job(c, trials, out, int(cfg.workers), bool(cfg.save_episodes), bool(cfg.plots))
+    print(
+        f"{s['controller']}/{s['detector']}: success {s['successes']}/{s['trials']}, "
+        f"F_max {s['F_max_mean_N']:.1f} +- {s['F_max_std_N']:.1f} N, detected "
+        f"{s['detected']}/{s['trials']}, latency {s['latency_mean_ms']:.0f} ms, false "
+        f"triggers {s['false_triggers']}, eps_sync {s['eps_sync_mean_mm']:.1f} mm, eps_dec "
+        f"{s['eps_dec_mean_mm']:.1f} mm, RTF {s['rtf']:.1f}x"
+    )
+    if sweep is not None:
+        aggregate_sweep(sweep)
+    print(f"table: {out / 'table.md'}")
+    return s
