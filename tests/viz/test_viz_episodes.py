@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rerun as rr
-from viz_rrdread import recordings
+from viz_rrdread import marker_peak_ns, recordings
 
 from snapfit.app import check_overrides
 from snapfit.errors import SnapfitError
@@ -95,7 +95,7 @@ def test_episode_rrd(tmp_path: Path) -> None:
         np.testing.assert_allclose(np.ravel(e.columns["Scalars:scalars"]), values, rtol=1e-6)
         np.testing.assert_allclose(e.times_s(), ep.t, atol=1e-9)
     det = ents["/plots/stiffness/detection/0"]
-    assert det.times_ns == [round(0.23 * 1e9)] * 2
+    assert marker_peak_ns(det) == round(0.23 * 1e9)
     ev = ents["/events/episode"]
     assert ev.times_ns == [round(0.2 * 1e9), round(0.23 * 1e9)]
     assert "snap onset" in ev.columns["TextLog:text"][0][0]

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from viz_rrdread import recordings
+from viz_rrdread import marker_peak_ns, recordings
 
 from snapfit.app import check_overrides
 from snapfit.dataset import Dataset, write_dataset
@@ -75,7 +75,7 @@ def test_streaming_probability_threshold_and_events(
     thr = ents["/detector/threshold"]
     np.testing.assert_allclose(np.ravel(thr.columns["Scalars:scalars"]), [sd.threshold] * 2)
     snap = ds.meta(trial).snap_times
-    assert ents["/detector/snap_onset/0"].times_ns == [round(snap[0] * 1e9)] * 2
+    assert marker_peak_ns(ents["/detector/snap_onset/0"]) == round(snap[0] * 1e9)
     events = [float(t[i]) for i in rows]
     if events:
         assert ents["/detector/detections"].times_ns == [round(s * 1e9) for s in events]

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from viz_rrdread import blueprint_count, recordings
+from viz_rrdread import blueprint_count, marker_peak_ns, recordings
 
 from snapfit.app import check_overrides
 from snapfit.dataset import Dataset, write_dataset
@@ -46,7 +46,7 @@ def test_one_trial_paths_rows_and_snap_time(tiny_dataset: Path, tmp_path: Path) 
         np.testing.assert_allclose(got, want, rtol=1e-6)
         # the ground-truth onset marker of this modality's view sits at the snap time
         marker = ents[f"/signals/{modality}/snap_onset/0"]
-        np.testing.assert_allclose(marker.times_s(), [meta.snap_times[0]] * 2, atol=1e-9)
+        assert marker_peak_ns(marker) == round(meta.snap_times[0] * 1e9)
 
     # the snap annotation sits exactly at the ground-truth time (ns resolution)
     gt = ents["/events/ground_truth"]

@@ -56,3 +56,10 @@ def recordings(path: str | Path) -> dict[str, dict[str, Entity]]:
 
 def blueprint_count(path: str | Path) -> int:
     return len(RrdReader(path).blueprints())
+
+
+def marker_peak_ns(ent: Entity) -> int:
+    """Time of a vertical marker's peak row (the marked time itself); checks its shape."""
+    values = np.ravel(ent.columns["Scalars:scalars"])
+    assert ent.rows == 3 and values[1] > values[0] == values[2], values
+    return ent.times_ns[1]

@@ -29,6 +29,7 @@ from snapfit.dataset.schema import Channel, TrialMeta
 from snapfit.viz.rrd import time_column
 
 SNAP_COLOR = (230, 40, 40)
+MARKER_HALF_WIDTH_S = 1e-4  # a marker spike's half width: vertical at any sensible zoom
 OUTCOME_LEVEL = {"success": "INFO"}  # anything else is worth a warning colour
 
 
@@ -49,11 +50,17 @@ PALETTE = (
 
 @lru_cache(maxsize=1024)
 def series_lines(
-    names: tuple[str, ...], colors: tuple[tuple[int, int, int], ...] | None, width: float | None
+    names: tuple[str, ...],
+    colors: tuple[tuple[int, int, int], ...] | None,
+    width: float | None,
+    aggregation: str | None = None,
 ) -> rr.SeriesLines:
     """Series styles repeat across trials: build each once (arrow conversion is slow)."""
     return rr.SeriesLines(
-        names=list(names), colors=None if colors is None else list(colors), widths=width
+        names=list(names),
+        colors=None if colors is None else list(colors),
+        widths=width,
+        aggregation_policy=aggregation,
     )
 
 
@@ -126,19 +133,23 @@ def log_vertical_markers(
     name: str,
     color: tuple[int, int, int] = SNAP_COLOR,
 ) -> None:
-    """A vertical line per time in a time-series view: two rows at the same time.
+    """A vertical line per time in a time-series view: a spike lo -> hi -> lo.
 
-    One entity per marker, because a plot connects consecutive rows of an entity.
+    The peak row sits exactly at the marked time; its neighbours are MARKER_HALF_WIDTH_S
+    away (the viewer plots one value per timestamp, so two rows at the same time do
+    not draw a line). Aggregation is off so zoomed-out plots cannot average the spike
+    away. One entity per marker, because a plot connects consecutive rows of an entity.
     """
     if hi <= lo:  # flat signal: still give the marker a visible height
         lo, hi = lo - 0.5, hi + 0.5
+    d = MARKER_HALF_WIDTH_S
     for k, ts in enumerate(times):
         path = f"{base}/{k}"
-        rec.log(path, series_lines((f"{name} {k + 1}",), (color,), 2.0), static=True)
+        rec.log(path, series_lines((f"{name} {k + 1}",), (color,), 2.0, "off"), static=True)
         rec.send_columns(
             path,
-            indexes=[time_column([ts, ts])],
-            columns=rr.Scalars.columns(scalars=[lo, hi]),
+            indexes=[time_column([ts - d, ts, ts + d])],
+            columns=rr.Scalars.columns(scalars=[lo, hi, lo]),
         )
 
 

@@ -1,0 +1,122 @@
+"""Render a written ``.rrd`` to PNG with rerun's own viewer, headless (no display needed).
+
+    python -m snapfit.viz.screenshot trial.rrd docs/img/viz_trial.png [--time S] [--size WxH]
+
+The viewer runs as ``rerun --headless`` on a free 127.0.0.1 port and is driven over
+its gRPC control API (``rerun.experimental.ViewerClient``): open the file, wait until
+it is loaded, put the time cursor at ``--time`` (paused), save a screenshot. It
+needs a graphics adapter; on a machine without a GPU, Mesa's software Vulkan
+(``apt-get install mesa-vulkan-drivers``, lavapipe) is enough.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import socket
+import time
+from pathlib import Path
+
+import rerun_cli
+
+from snapfit.errors import SnapfitError
+from snapfit.viz.rrd import TIMELINE
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def render(
+    rrd: str | Path,
+    png: str | Path,
+    at_s: float | None = None,
+    size: str = "1600x1000",
+    settle_s: float = 8.0,
+) -> Path:
+    """Screenshot of ``rrd`` as the viewer's default blueprint shows it; returns ``png``."""
+    from rerun.experimental import ViewerClient
+
+    rrd, png = Path(rrd).resolve(), Path(png).resolve()
+    if not rrd.is_file():
+        raise SnapfitError("no such .rrd file", rrd)
+    png.parent.mkdir(parents=True, exist_ok=True)
+    os.environ.setdefault("RERUN_ANALYTICS", "0")
+    exe = str(Path(rerun_cli.__file__).parent / "rerun")
+    # window size is a CLI flag only, so start the headless viewer ourselves, then attach
+    import subprocess
+
+    port = free_port()
+    proc = subprocess.Popen(
+        [
+            exe,
+            "--headless",
+            "--bind",
+            "127.0.0.1",
+            "--port",
+            str(port),
+            "--window-size",
+            size,
+            "--hide-welcome-screen",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        client = _connect(ViewerClient, port, proc)
+        client.open(str(rrd))
+        deadline = time.monotonic() + 60
+        while client.get_state().loading and time.monotonic() < deadline:
+            time.sleep(0.5)
+        if at_s is not None:
+            client.set_time(TIMELINE, duration=float(at_s), play_state="paused")
+        else:
+            client.set_time(TIMELINE, play_state="paused")
+        # let the software rasteriser paint and the start-up notifications fade out
+        time.sleep(settle_s)
+        tmp = png.with_name(f".{png.name}.partial.png")
+        tmp.write_bytes(client.take_screenshot())
+        os.replace(tmp, png)
+        return png
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+
+
+def _connect(viewer_client: type, port: int, proc) -> object:
+    deadline = time.monotonic() + 30
+    last: Exception | None = None
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            raise SnapfitError(
+                f"headless rerun viewer exited ({proc.returncode}); it needs a graphics adapter "
+                "(a GPU, or Mesa's software Vulkan: apt-get install mesa-vulkan-drivers)"
+            )
+        try:
+            client = viewer_client.connect(f"rerun+http://127.0.0.1:{port}/proxy")
+            client.get_state()
+            return client
+        except Exception as e:  # noqa: BLE001 - not listening yet; retry until the deadline
+            last = e
+            time.sleep(0.5)
+    raise SnapfitError(f"headless rerun viewer did not answer on port {port} ({last})")
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("rrd")
+    ap.add_argument("png")
+    ap.add_argument("--time", type=float, default=None, help="time cursor [s], paused")
+    ap.add_argument("--size", default="1600x1000", help="viewer window, logical points")
+    args = ap.parse_args(argv)
+    out = render(args.rrd, args.png, args.time, args.size)
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
