@@ -1,0 +1,245 @@
+"""Downloads against a real HTTP server on 127.0.0.1 (threaded, stopped by the fixture)."""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import os
+import subprocess
+import sys
+import tarfile
+import threading
+from collections.abc import Iterator
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from pathlib import Path
+
+import pytest
+import yaml
+from ingest_helpers import snapfit
+
+from snapfit.dataset import open_dataset, write_dataset
+from snapfit.errors import SnapfitError
+from snapfit.loaders.download import fetch, load_registry, publish
+from trialgen import channels, fixture_trials
+
+
+class Server:
+    """Routes: path -> (body, behaviour); behaviour in ok | truncate | error | flaky."""
+
+    def __init__(self) -> None:
+        self.routes: dict[str, tuple[bytes, str]] = {}
+        self.requests: list[tuple[str, str | None]] = []
+        srv = self
+
+        class Handler(BaseHTTPRequestHandler):
+            def log_message(self, *args) -> None:  # keep pytest output clean
+                pass
+
+            def do_GET(self) -> None:
+                srv.requests.append((self.path, self.headers.get("Range")))
+                body, how = srv.routes.get(self.path, (b"", "missing"))
+                if how == "missing":
+                    self.send_error(404)
+                elif how == "error":
+                    self.send_error(500, "Internal Server Error")
+                elif how == "truncate" or (how == "flaky" and self.headers.get("Range") is None):
+                    self.send_response(200)
+                    self.send_header("Content-Length", str(len(body)))
+                    self.end_headers()
+                    self.wfile.write(body[: len(body) // 2])  # then the connection drops
+                    self.close_connection = True
+                elif how == "flaky":  # honours Range on the retry
+                    start = int(self.headers["Range"].split("=")[1].rstrip("-"))
+                    self.send_response(206)
+                    self.send_header("Content-Length", str(len(body) - start))
+                    self.end_headers()
+                    self.wfile.write(body[start:])
+                else:
+                    self.send_response(200)
+                    self.send_header("Content-Length", str(len(body)))
+                    self.end_headers()
+                    self.wfile.write(body)
+
+        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self.httpd.daemon_threads = True
+        self.url = f"http://127.0.0.1:{self.httpd.server_address[1]}"
+        self.thread = threading.Thread(target=self.httpd.serve_forever, daemon=True)
+        self.thread.start()
+
+    def stop(self) -> None:
+        self.httpd.shutdown()
+        self.httpd.server_close()
+        self.thread.join(timeout=5)
+
+
+@pytest.fixture
+def server() -> Iterator[Server]:
+    s = Server()
+    try:
+        yield s
+    finally:
+        s.stop()
+
+
+@pytest.fixture(scope="module")
+def archive(tmp_path_factory) -> tuple[bytes, dict]:
+    root = tmp_path_factory.mktemp("pub")
+    write_dataset(root / "ds", fixture_trials(4), channels())
+    entry = publish(root / "ds", root / "out", "tiny", description="4 fixture trials")
+    return (root / "out" / "tiny-v1.tar.gz").read_bytes(), entry["tiny"]
+
+
+def registry(tmp_path: Path, url: str, body: bytes, entry: dict, **over) -> Path:
+    e = {**entry, "urls": [url], **over}
+    p = tmp_path / "registry.yaml"
+    p.write_text(yaml.safe_dump({"datasets": {"tiny": e}}))
+    return p
+
+
+def accepted(cache: Path) -> list[Path]:
+    """What the cache offers: installed dataset dirs, plus any file left in the work area."""
+    found = list((cache / "datasets").iterdir()) if (cache / "datasets").exists() else []
+    found += list((cache / ".partial").iterdir()) if (cache / ".partial").exists() else []
+    return found
+
+
+def test_good_archive_installs_and_opens_offline(server, archive, tmp_path) -> None:
+    body, entry = archive
+    server.routes["/tiny-v1.tar.gz"] = (body, "ok")
+    reg = registry(tmp_path, f"{server.url}/tiny-v1.tar.gz", body, entry)
+    cache = tmp_path / "cache"
+    env = {**os.environ, "SNAPFIT_CACHE": str(cache)}
+    r = subprocess.run(
+        [
+            __import__("sys").executable,
+            "-m",
+            "snapfit.cli",
+            "download",
+            "name=tiny",
+            f"registry={reg}",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert r.returncode == 0, r.stderr
+    assert "4 trials" in r.stdout and "verified" in r.stdout
+    path = cache / "datasets" / f"tiny-{entry['sha256'][:12]}"
+    assert path.is_dir() and not list((cache / ".partial").iterdir())
+    assert len(open_dataset(path)) == 4
+    server.stop()  # offline from here on: no server, and a second fetch must not need one
+    server.routes.clear()
+    assert fetch("tiny", cache, registry=reg) == path
+    assert len(open_dataset(path)) == 4
+
+
+def test_resumes_an_interrupted_transfer(server, archive, tmp_path) -> None:
+    body, entry = archive
+    server.routes["/tiny-v1.tar.gz"] = (body, "flaky")
+    reg = registry(tmp_path, f"{server.url}/tiny-v1.tar.gz", body, entry)
+    path = fetch("tiny", tmp_path / "cache", registry=reg)
+    assert len(open_dataset(path)) == 4
+    assert [rng for _, rng in server.requests] == [None, f"bytes={len(body) // 2}-"]
+
+
+@pytest.mark.parametrize(
+    "case, match",
+    [
+        ("checksum", r"sha256 mismatch \(got [0-9a-f]{12}\.\.\., the registry says 000000000000"),
+        ("truncated", r"transfer truncated \(\d+ of \d+ bytes\) after 2 attempt\(s\)"),
+        ("server_error", r"HTTP 500 Internal Server Error after 2 attempt\(s\)"),
+        ("not_found", r"HTTP 404"),
+    ],
+)
+def test_bad_transfer_installs_nothing(server, archive, tmp_path, case, match) -> None:
+    body, entry = archive
+    how = {"checksum": "ok", "truncated": "truncate", "server_error": "error"}.get(case, "missing")
+    server.routes["/tiny-v1.tar.gz"] = (body, how)
+    over = {"sha256": "0" * 64} if case == "checksum" else {}
+    reg = registry(tmp_path, f"{server.url}/tiny-v1.tar.gz", body, entry, **over)
+    cache = tmp_path / "cache"
+    with pytest.raises(SnapfitError, match=match) as err:
+        fetch("tiny", cache, registry=reg, retries=2)
+    msg = str(err.value)
+    assert (
+        "\n" not in msg
+        and msg.startswith("tiny: cannot fetch dataset 'tiny'")
+        and "nothing was installed" in msg
+    )
+    assert accepted(cache) == []
+
+
+def _hostile(body: bytes, member: tarfile.TarInfo, payload: bytes = b"x") -> bytes:
+    """The good archive plus one hostile member."""
+    out = io.BytesIO()
+    with (
+        tarfile.open(fileobj=io.BytesIO(body), mode="r:gz") as src,
+        tarfile.open(fileobj=out, mode="w:gz") as dst,
+    ):
+        for m in src.getmembers():
+            dst.addfile(m, src.extractfile(m) if m.isfile() else None)
+        member.size = len(payload) if member.isfile() else 0
+        dst.addfile(member, io.BytesIO(payload) if member.isfile() else None)
+    return out.getvalue()
+
+
+@pytest.mark.parametrize(
+    "name, kind, link",
+    [
+        ("../evil.txt", tarfile.REGTYPE, ""),
+        ("/tmp/evil.txt", tarfile.REGTYPE, ""),
+        ("tiny/escape", tarfile.SYMTYPE, "../../outside"),
+        ("tiny/abs_link", tarfile.SYMTYPE, "/etc/passwd"),
+        ("tiny/hard", tarfile.LNKTYPE, "../evil.txt"),
+    ],
+)
+def test_path_traversal_rejected(server, archive, tmp_path, name, kind, link) -> None:
+    body, entry = archive
+    m = tarfile.TarInfo(name)
+    m.type, m.linkname = kind, link
+    bad = _hostile(body, m)
+    server.routes["/tiny-v1.tar.gz"] = (bad, "ok")
+    reg = registry(
+        tmp_path,
+        f"{server.url}/tiny-v1.tar.gz",
+        bad,
+        entry,
+        sha256=hashlib.sha256(bad).hexdigest(),
+        size=len(bad),
+    )
+    cache = tmp_path / "cache"
+    with pytest.raises(SnapfitError, match=f"unsafe archive member '{name}'"):
+        fetch("tiny", cache, registry=reg)
+    assert accepted(cache) == []
+    assert not (tmp_path / "evil.txt").exists() and not (cache / "evil.txt").exists()
+
+
+def test_only_https_off_loopback(archive, tmp_path) -> None:
+    body, entry = archive
+    reg = registry(tmp_path, "http://example.com/tiny-v1.tar.gz", body, entry)
+    with pytest.raises(SnapfitError, match="only https URLs"):
+        fetch("tiny", tmp_path / "cache", registry=reg)
+
+
+def test_file_mirror_and_registry_listing(archive, tmp_path) -> None:
+    body, entry = archive
+    f = tmp_path / "mirror" / "tiny-v1.tar.gz"
+    f.parent.mkdir()
+    f.write_bytes(body)
+    reg = registry(tmp_path, f.as_uri(), body, entry)
+    assert len(open_dataset(fetch("tiny", tmp_path / "cache", registry=reg))) == 4
+    assert load_registry() == {}  # nothing is published: the shipped registry is honest
+    r = snapfit("download")
+    assert r.returncode == 0 and "no datasets are published" in r.stdout
+    r = snapfit("download", "name=paper_fr3")
+    assert r.returncode == 2 and "no dataset named 'paper_fr3'" in r.stderr
+
+
+def test_publish_is_reproducible(tmp_path) -> None:
+    write_dataset(tmp_path / "ds", fixture_trials(2), channels())
+    a = publish(tmp_path / "ds", tmp_path / "a", "x")["x"]
+    b = publish(tmp_path / "ds", tmp_path / "b", "x")["x"]
+    assert (
+        a["sha256"] == b["sha256"] and a["size"] == (tmp_path / "a" / "x-v1.tar.gz").stat().st_size
+    )
