@@ -111,7 +111,7 @@ def test_good_archive_installs_and_opens_offline(server, archive, tmp_path) -> N
     env = {**os.environ, "SNAPFIT_CACHE": str(cache)}
     r = subprocess.run(
         [
-            __import__("sys").executable,
+            sys.executable,
             "-m",
             "snapfit.cli",
             "download",
