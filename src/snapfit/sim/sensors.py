@@ -152,9 +152,9 @@ class Accelerometer:
             + rng.normal(0, sd, acc.shape)
         )
         lim = self.range_g * G
-        y = np.clip(y, -lim, lim)
         lsb = self.lsb_ug * 1e-6 * G
-        return np.round(y / lsb) * lsb
+        # the converter's full scale is the range: quantise, then clip to it
+        return np.clip(np.round(y / lsb) * lsb, -lim, lim)
 
     def process(self, acc: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         return decimate(self.raw(acc, rng))

@@ -1,0 +1,81 @@
+"""``python -m snapfit.benchmarks.speed sim [--steps N] [--no-paper]``
+
+Prints, in one run: microseconds per bare ``mj_step`` vs per controlled step (impedance
+controller + snap law + logging, i.e. the data-collection loop), the real-time factor,
+and trials/s of the paper preset on 2 processes (with the machine's load average, since
+the machine may be shared). Numbers are printed, never asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import mujoco
+
+
+def _bare(robot: str, steps: int) -> float:
+    from snapfit.sim.world import build_world
+
+    w = build_world(robot, "marker_cap", "insert")
+    d = mujoco.MjData(w.model)
+    d.qpos[: w.robot.n_joints] = w.q_ready
+    mujoco.mj_forward(w.model, d)
+    t = time.perf_counter()
+    for _ in range(steps):
+        mujoco.mj_step(w.model, d)
+    return (time.perf_counter() - t) / steps * 1e6
+
+
+def _controlled(robot: str) -> tuple[float, int]:
+    """us per physics step of a whole simulated trial (controller + law + logging)."""
+    from snapfit.sim.collect import TrialSpec, simulate
+
+    simulate(TrialSpec(trial_id=0, robot=robot, speed_mm_s=50.0))  # warm caches
+    best = float("inf")
+    n = 0
+    for rep in range(3):
+        t = time.perf_counter()
+        log, _, _ = simulate(TrialSpec(trial_id=rep, robot=robot, speed_mm_s=50.0))
+        dt = time.perf_counter() - t
+        best = min(best, dt / log.n * 1e6)
+        n = log.n
+    return best, n
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m snapfit.benchmarks.speed sim")
+    ap.add_argument("--steps", type=int, default=5000)
+    ap.add_argument("--no-paper", action="store_true", help="skip the paper-preset run")
+    args = ap.parse_args(argv)
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    for robot in ("fr3", "heal"):
+        bare = min(_bare(robot, args.steps) for _ in range(3))
+        ctl, n = _controlled(robot)
+        print(
+            f"{robot}: bare mj_step {bare:6.1f} us | controlled step {ctl:6.1f} us "
+            f"(x{ctl / bare:.2f}) | real-time factor {1e3 / ctl:5.1f} "
+            f"(1 ms physics steps, trial of {n} steps)"
+        )
+    if args.no_paper:
+        return
+    from snapfit.dataset.synth import synthesize
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "paper"
+        t = time.perf_counter()
+        synthesize({"n_trials": 500, "workers": 2, "shard_size": 20, "progress": False}, out)
+        wall = time.perf_counter() - t
+    print(
+        f"paper preset: 500 trials on 2 processes in {wall:.1f} s wall "
+        f"= {500 / wall:.1f} trials/s | load average after: "
+        f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} | cpus {os.cpu_count()}"
+    )
+
+
+if __name__ == "__main__":
+    main()
