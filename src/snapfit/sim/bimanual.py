@@ -25,7 +25,6 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from scipy import signal
 
 from snapfit.sim import sensors
 from snapfit.sim.impedance import CartesianImpedance
@@ -222,36 +221,72 @@ def solve_ik(
 class StreamingJointVel:
     """``sensors.JointEncoder``'s velocity path, causal and block-wise at 100 Hz.
 
-    The encoder's first-order filter, its noise and latency and the shared anti-alias
-    decimator are all causal, so filtering 10 physics samples at a time with carried
-    filter state is exactly the batch computation; sample n is the value at t = n/100 s.
+    The chain is linear and causal: first-order velocity filter -> + noise -> latency
+    (integer ms) -> the shared anti-alias SOS filter -> every 10th sample. Per channel it
+    is one small state-space system, so a 10-sample block is two tiny matrix products
+    (``P``, ``Qu``, ``Qn`` composed once), the same numbers as the batch
+    ``JointEncoder.process`` up to rounding; sample n is the value at t = n/100 s.
     """
 
     def __init__(self, enc: sensors.JointEncoder, n: int, rng: np.random.Generator) -> None:
         self.enc, self.n, self.rng = enc, n, rng
-        a = np.exp(-2 * np.pi * enc.vel_cutoff_hz / sensors.PHYS_HZ)
-        self._b, self._a = np.array([1 - a]), np.array([1.0, -a])
+        self._a = float(np.exp(-2 * np.pi * enc.vel_cutoff_hz / sensors.PHYS_HZ))
         self._sos = sensors.decimate.sos()
         self._lat = int(round(enc.latency_ms))
-        self._zi_lp: np.ndarray | None = None
-        self._zi_aa: np.ndarray | None = None
-        self._delay: np.ndarray | None = None
+        self.ns = 1 + self._lat + 2 * len(self._sos)
+        r = sensors.RATIO
+        # compose the block map by linearity: apply the scalar recursion to unit inputs
+        cols = [self._block(np.eye(self.ns)[k], np.zeros(r), np.zeros(r)) for k in range(self.ns)]
+        self.P = np.stack([c[0] for c in cols], 1)
+        self.cS = np.array([c[1] for c in cols])
+        cu = [self._block(np.zeros(self.ns), np.eye(r)[k], np.zeros(r)) for k in range(r)]
+        cn = [self._block(np.zeros(self.ns), np.zeros(r), np.eye(r)[k]) for k in range(r)]
+        self.Qu, self.cu = np.stack([c[0] for c in cu], 1), np.array([c[1] for c in cu])
+        self.Qn, self.cn = np.stack([c[0] for c in cn], 1), np.array([c[1] for c in cn])
+        one = [self._step(np.eye(self.ns)[k], 0.0, 0.0)[0] for k in range(self.ns)]
+        P1 = np.stack(one, 1)
+        B1 = self._step(np.zeros(self.ns), 1.0, 0.0)[0]
+        self._steady = np.linalg.solve(np.eye(self.ns) - P1, B1)  # state at rest on input 1
+        self.S: np.ndarray | None = None
+
+    def _step(self, S: np.ndarray, u: float, noise: float) -> tuple[np.ndarray, float]:
+        """One 1 kHz sample of the chain on a state vector (scalar channel)."""
+        S = S.copy()
+        v = self._a * S[0] + (1 - self._a) * u  # lfilter([1-a], [1, -a])
+        S[0] = v
+        m = v + noise
+        if self._lat:
+            line = S[1 : 1 + self._lat]
+            x = line[0]
+            S[1 : 1 + self._lat] = np.append(line[1:], m)
+        else:
+            x = m
+        k = 1 + self._lat
+        for b0, b1, b2, _, a1, a2 in self._sos:  # transposed direct form II, like sosfilt
+            z1, z2 = S[k], S[k + 1]
+            y = b0 * x + z1
+            S[k] = b1 * x - a1 * y + z2
+            S[k + 1] = b2 * x - a2 * y
+            x = y
+            k += 2
+        return S, float(x)
+
+    def _block(self, S: np.ndarray, u: np.ndarray, noise: np.ndarray) -> tuple[np.ndarray, float]:
+        y0 = 0.0
+        for j in range(len(u)):
+            S, y = self._step(S, float(u[j]), float(noise[j]))
+            if j == 0:
+                y0 = y
+        return S, y0
 
     def push(self, block: np.ndarray) -> np.ndarray:
         """``block``: [10, n] true joint velocities at 1 kHz -> one 100 Hz sample [n]."""
-        if self._zi_lp is None:  # start-up like the batch filters: at rest on the first value
-            self._zi_lp = (-self._a[1] * block[0])[None, :]
-        v, self._zi_lp = signal.lfilter(self._b, self._a, block, axis=0, zi=self._zi_lp)
-        v = v + self.rng.normal(0.0, self.enc.vel_noise_rad_s, v.shape)
-        if self._lat > 0:
-            if self._delay is None:
-                self._delay = np.repeat(v[:1], self._lat, axis=0)
-            v = np.concatenate([self._delay, v])
-            self._delay, v = v[-self._lat :], v[: -self._lat]
-        if self._zi_aa is None:
-            self._zi_aa = signal.sosfilt_zi(self._sos)[:, :, None] * v[0][None, None, :]
-        y, self._zi_aa = signal.sosfilt(self._sos, v, axis=0, zi=self._zi_aa)
-        return y[0]
+        if self.S is None:  # start at rest on the first value, like the batch filters
+            self.S = self._steady[:, None] * block[0][None, :]
+        noise = self.rng.normal(0.0, self.enc.vel_noise_rad_s, block.shape)
+        y = self.cS @ self.S + self.cu @ block + self.cn @ noise
+        self.S = self.P @ self.S + self.Qu @ block + self.Qn @ noise
+        return y
 
 
 @dataclass

@@ -16,6 +16,15 @@ A job writes ``summary.json``, ``trials.csv``, ``table.md|csv``, PNGs and one ep
 directory per trial (``snapfit.sim.episode``) under its output dir; a multirun's
 ``SweepTable`` callback (and every finishing job) rebuilds ``table.md|csv`` and the
 contact-force figure for the whole sweep, with the paper's numbers beside ours.
+
+The snap event. ``SnapLaw.onsets`` (the dataset's label) is the moment the depth crosses
+the latch's peak, where the negative-stiffness branch starts. In the data-collection
+world (20-100 mm/s pushes) the snap-through follows within milliseconds; in this closed
+loop the DS push is quasi-static (sub-mm/s near the latch) and the two arms' inertia and
+the Heal-like arm's joint friction make the snap-through itself come ~0.1-0.7 s later.
+What a detector can see, and what the oracle and the latency refer to, is the
+snap-through: ``snap_s`` = the first time the latch is passed (end of its drop). Both
+times are recorded (``snap_s``, ``onset_label_s``).
 """
 
 from __future__ import annotations
@@ -25,7 +34,7 @@ import io
 import json
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -209,7 +218,7 @@ class TrialResult:
     aligned_force: np.ndarray  # contact force on a fixed grid around the snap onset
 
 
-ALIGN_T = np.arange(-0.5, 1.5, 0.01)  # s around the true onset, for the force figure
+ALIGN_T = np.arange(-1.0, 1.5, 0.01)  # s around the snap-through, for the force figure
 
 
 def run_trial(c: TrialCfg, trial: int) -> TrialResult:
@@ -241,14 +250,16 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     act0 = [a.act0 for a in w.ctl]
     R = np.empty(9)
 
-    log: dict[str, list] = {k: [] for k in ("t", "pos", "quat", "force", "K", "z", "err", "p",
-                                            "phase", "depth", "gate")}
+    log: dict[str, list] = {
+        k: [] for k in ("t", "pos", "quat", "force", "K", "z", "err", "p", "phase", "depth", "gate")
+    }
     detections: list[float] = []
     det_lat: list[float] = []
     gated_events: list[float] = []
     t_end = c.max_s
     t_phase3: float | None = None
     t_trigger: float | None = None
+    t_snap: float | None = None  # snap-through: the first latch passed (see module doc)
     sync_err: list[float] = []
     dec_err: list[float] = []
     n_ticks = int(round(c.max_s * c.ds.rate_hz))
@@ -283,10 +294,11 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
             w.step()
             block[j] = w.hold_joint_vel()
             fmax_block = max(fmax_block, w.iface.force)
+            if t_snap is None and w.law.n_passed and not w.law.broken:
+                t_snap = w.t
         sample = sensor.push(block)
         gate = ds.phase == 3
-        onset = w.law.onsets[0] if w.law.onsets else None
-        p, event, step_s = det.step(w.t, sample, gate, onset)
+        p, event, step_s = det.step(w.t, sample, gate, t_snap)
         if step_s:
             det_lat.append(step_s)
         if event:
@@ -320,7 +332,7 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
             break
     wall = time.perf_counter() - wall0
     law = w.law
-    onset = law.onsets[0] if law.onsets else None
+    onset = t_snap
     if law.broken:
         outcome = "fracture"
     elif law.jammed:
@@ -359,7 +371,8 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
         "outcome": outcome,
         "success": outcome == "success",
         "F_max_N": float(law.f_max),
-        "snap_onset_s": onset,
+        "snap_s": onset,
+        "onset_label_s": law.onsets[0] if law.onsets else None,
         "detected": latency is not None,
         "latency_ms": None if latency is None else latency * 1e3,
         "false_triggers": false_trig,
@@ -390,8 +403,13 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
         stiffness=np.asarray(log["K"]),
         phases=z,
         detections=detections,
-        snap_times=list(law.onsets),
-        meta={**metrics, "perception_error_m": delta.tolist(), "keyframes": [k.tolist() for k in kf]},
+        snap_times=[] if t_snap is None else [t_snap],
+        meta={
+            **metrics,
+            "perception_error_m": delta.tolist(),
+            "keyframes": [k.tolist() for k in kf],
+            "onset_labels_s": list(law.onsets),
+        },
         series={
             "p": np.asarray(log["p"], float),
             "err_1": err[:, 0],
@@ -453,9 +471,20 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 TABLE_COLS = (
-    "controller", "detector", "schedule", "success", "paper success", "F_max (N)",
-    "paper F_max (N)", "outcomes", "detected", "latency (ms)", "false triggers",
-    "eps_sync (mm)", "eps_dec (mm)", "RTF",
+    "controller",
+    "detector",
+    "schedule",
+    "success",
+    "paper success",
+    "F_max (N)",
+    "paper F_max (N)",
+    "outcomes",
+    "detected",
+    "latency (ms)",
+    "false triggers",
+    "eps_sync (mm)",
+    "eps_dec (mm)",
+    "RTF",
 )
 
 
@@ -466,26 +495,29 @@ def _pm(m: float, s: float, fmt: str = ".1f") -> str:
 def table_rows(summaries: list[dict[str, Any]]) -> list[dict[str, str]]:
     order = {c: i for i, c in enumerate(CONTROLLERS)}
     rows = []
-    for s in sorted(summaries, key=lambda s: (order[s["controller"]], s["detector"],
-                                              s["vic_schedule"])):
+    for s in sorted(
+        summaries, key=lambda s: (order[s["controller"]], s["detector"], s["vic_schedule"])
+    ):
         paper = PAPER_SCHEMES[s["controller"]] if s["part"] == "lens_frame" else ("-", "-")
         n, ok = s["trials"], s["successes"]
-        rows.append({
-            "controller": s["controller"],
-            "detector": s["detector"],
-            "schedule": s["vic_schedule"] if s["controller"] == "vic" else "-",
-            "success": f"{ok}/{n} ({100 * ok / n:.0f}%)",
-            "paper success": paper[0],
-            "F_max (N)": _pm(s["F_max_mean_N"], s["F_max_std_N"]),
-            "paper F_max (N)": paper[1],
-            "outcomes": " ".join(f"{k}:{v}" for k, v in sorted(s["outcomes"].items())),
-            "detected": f"{s['detected']}/{n}",
-            "latency (ms)": _pm(s["latency_mean_ms"], s["latency_std_ms"], ".0f"),
-            "false triggers": str(s["false_triggers"]),
-            "eps_sync (mm)": _pm(s["eps_sync_mean_mm"], s["eps_sync_std_mm"]),
-            "eps_dec (mm)": _pm(s["eps_dec_mean_mm"], s["eps_dec_std_mm"]),
-            "RTF": f"{s['rtf']:.1f}x",
-        })
+        rows.append(
+            {
+                "controller": s["controller"],
+                "detector": s["detector"],
+                "schedule": s["vic_schedule"] if s["controller"] == "vic" else "-",
+                "success": f"{ok}/{n} ({100 * ok / n:.0f}%)",
+                "paper success": paper[0],
+                "F_max (N)": _pm(s["F_max_mean_N"], s["F_max_std_N"]),
+                "paper F_max (N)": paper[1],
+                "outcomes": " ".join(f"{k}:{v}" for k, v in sorted(s["outcomes"].items())),
+                "detected": f"{s['detected']}/{n}",
+                "latency (ms)": _pm(s["latency_mean_ms"], s["latency_std_ms"], ".0f"),
+                "false triggers": str(s["false_triggers"]),
+                "eps_sync (mm)": _pm(s["eps_sync_mean_mm"], s["eps_sync_std_mm"]),
+                "eps_dec (mm)": _pm(s["eps_dec_mean_mm"], s["eps_dec_std_mm"]),
+                "RTF": f"{s['rtf']:.1f}x",
+            }
+        )
     return rows
 
 
@@ -546,8 +578,9 @@ def _save(fig, path: Path) -> None:
 def plot_forces(path: Path, groups: list[tuple[str, np.ndarray, float]]) -> None:
     """Contact force vs time around the true snap onset, one panel per job."""
     plt = _plt()
-    fig, axes = plt.subplots(1, len(groups), figsize=(4.2 * len(groups), 3.4), sharey=True,
-                             squeeze=False)
+    fig, axes = plt.subplots(
+        1, len(groups), figsize=(4.2 * len(groups), 3.4), sharey=True, squeeze=False
+    )
     for ax, (title, traces, brk) in zip(axes[0], groups, strict=True):
         for tr in traces:
             ax.plot(ALIGN_T * 1e3, tr, lw=0.8, alpha=0.6)
@@ -576,16 +609,16 @@ def plot_ds(path: Path, ep: Episode) -> None:
             sel = ph == k
             if sel.any():
                 ax.axvspan(t[sel][0], t[sel][-1], color=str(g), zorder=0)
-    for i, (name, col) in enumerate((("FR3-like (holds)", "tab:red"), ("Heal-like (inserts)",
-                                                                       "tab:blue"))):
+    for i, (name, col) in enumerate(
+        (("FR3-like (holds)", "tab:red"), ("Heal-like (inserts)", "tab:blue"))
+    ):
         a1.plot(t, ep.series[f"err_norm_{i + 1}"], color=col, label=name)
         a2.plot(t, ep.phases[:, i], color=col, label=name)
     a1.set_ylabel("normalised error E_i / segment")
     a2.set_ylabel("phase z_i")
     a2.set_xlabel("time (s); shaded: phase 1 / 2 / 3")
     a1.legend(fontsize=8)
-    a1.set_title(f"DS coordination ({ep.meta['controller']}, trial {ep.meta['trial']})",
-                 fontsize=9)
+    a1.set_title(f"DS coordination ({ep.meta['controller']}, trial {ep.meta['trial']})", fontsize=9)
     fig.tight_layout()
     _save(fig, path)
 
@@ -603,8 +636,15 @@ def _run_one(c: TrialCfg, trial: int, ep_dir: Path | None) -> tuple[dict, np.nda
     return res.metrics, res.aligned_force
 
 
-def run_job(c: TrialCfg, trials: int, out: Path, workers: int = 1, save: bool = True,
-            plots: bool = True, progress: bool = True) -> dict[str, Any]:
+def run_job(
+    c: TrialCfg,
+    trials: int,
+    out: Path,
+    workers: int = 1,
+    save: bool = True,
+    plots: bool = True,
+    progress: bool = True,
+) -> dict[str, Any]:
     out.mkdir(parents=True, exist_ok=True)
     ep_dir = out / "episodes" if save else None
     if workers > 1:
@@ -636,8 +676,10 @@ def run_job(c: TrialCfg, trials: int, out: Path, workers: int = 1, save: bool = 
     write_table(out, [summary])
     if plots:
         title = f"{c.controller.name} / {c.detector.label}"
-        plot_forces(out / "contact_force.png", [(title, np.stack([r[1] for r in res]),
-                                                 load_part(c.part).break_N)])
+        plot_forces(
+            out / "contact_force.png",
+            [(title, np.stack([r[1] for r in res]), load_part(c.part).break_N)],
+        )
         plot_schedules(out / "vic_schedule.png", c.vic)
     return summary
 

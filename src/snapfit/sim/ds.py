@@ -171,39 +171,59 @@ class BimanualDS:
         """Motion termination of arm i (the inserting arm on a snap detection)."""
         self.stopped[i] = True
 
+    def _phase_arrays(self, phase: int) -> tuple[np.ndarray, ...]:
+        """Segment starts, ends, lengths, orientation ends and active flags of a phase
+        (cached: the planner runs at 100 Hz inside a 1 kHz simulation)."""
+        cache = self.__dict__.setdefault("_cache", {})
+        if phase not in cache:
+            j = min(phase, 3) - 1
+            a = np.array([k[j] for k in self.keyframes])
+            b = np.array([k[j + 1] for k in self.keyframes])
+            length = np.linalg.norm(b - a, axis=1)
+            q0 = np.array([q[j] for q in self.quats])
+            q1 = np.array([q[j + 1] for q in self.quats])
+            same = np.all(np.isclose(q0, q1), axis=1)
+            act = np.ones(self.n, bool) if phase < 3 else length > 1e-9
+            cache[phase] = (a, b, length, q0, q1, same, act)
+        return cache[phase]
+
+    def measure(self, pos: np.ndarray, phase: int | None = None) -> np.ndarray:
+        """Measured phases z_i of every arm on the current (or given) phase's segments."""
+        a, _, length, *_ = self._phase_arrays(self.phase if phase is None else phase)
+        dist = np.sqrt(((pos - a) ** 2).sum(axis=1))
+        z = np.where(length > 1e-9, dist / np.maximum(length, 1e-12), 1.0)
+        return np.clip(z, 0.0, 1.0)
+
     def step(self, pos: np.ndarray) -> DSCommand:
         """One DS tick from measured EE positions ``pos`` [n, 3]."""
         p = self.params
         pos = np.asarray(pos, float)
-        z = np.array([phase_of(pos[i], *self.segment(i)) for i in range(self.n)])
-        act = self.active()
+        z = self.measure(pos)
+        act = self._phase_arrays(self.phase)[6]
         switched = False
         if self.phase <= 3 and np.all(z[act] > p.switch_z):
             self.phase += 1
             switched = True
             if self.phase <= 3:
-                z = np.array([phase_of(pos[i], *self.segment(i)) for i in range(self.n)])
-                act = self.active()
+                z = self.measure(pos)
+                act = self._phase_arrays(self.phase)[6]
         if self.phase > 3:  # done: motion complete, every arm holds its reference
             tgt = np.array([k[3] for k in self.keyframes])
             quat = np.array([q[3] for q in self.quats])
-            e = np.linalg.norm(pos - tgt, axis=1)
-            vel = np.zeros_like(pos)
-            return DSCommand(4, 0.0, z, z.copy(), tgt, vel, quat, e, act, switched)
+            e = np.sqrt(((pos - tgt) ** 2).sum(axis=1))
+            return DSCommand(4, 0.0, z, z.copy(), tgt, np.zeros_like(pos), quat, e, act, switched)
+        a, b, _, q0, q1, same, _ = self._phase_arrays(self.phase)
         dz = phase_rate(z, 1.0, self.kappa, p)
         z_next = np.clip(z + dz * p.lookahead_s, 0.0, 1.0)
         # Inactive and stopped arms hold: their phase does not advance.
         hold = ~act | self.stopped
         z_next[hold] = z[hold]
-        tgt = np.empty((self.n, 3))
-        quat = np.empty((self.n, 4))
-        for i in range(self.n):
-            a, b = self.segment(i)
-            tgt[i] = gamma(z_next[i], a, b)
-            j = min(self.phase, 3) - 1
-            quat[i] = slerp(self.quats[i][j], self.quats[i][j + 1], z_next[i])
+        tgt = a + z_next[:, None] * (b - a)  # gamma_i(z_next), eq. 2
+        quat = q0.copy()
+        for i in np.flatnonzero(~same):
+            quat[i] = slerp(q0[i], q1[i], float(z_next[i]))
         err_vec = pos - tgt
-        e = np.linalg.norm(err_vec, axis=1)
+        e = np.sqrt((err_vec**2).sum(axis=1))
         vel = -adaptive_gain(e, p)[:, None] * err_vec
         # A holding arm keeps its reference (no integral push against the inserting arm);
         # a stopped arm is terminated.

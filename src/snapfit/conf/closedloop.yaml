@@ -1,0 +1,63 @@
+# snapfit closedloop [controller=position|impedance|vic] [detector=oracle|none|checkpoint|snapnet|...]
+# Bimanual pick / transport / insert (paper: "Experimental Setup"); `-m` sweeps end with one
+# table for the whole sweep (multirun/closedloop/<date>/table.md|csv, contact_force.png).
+defaults:
+  - _base
+  - _self_
+  - controller: vic
+  - detector: oracle
+
+part: lens_frame          # any conf/part/<name>
+trials: 15                # the paper's ablation uses 15 per scheme
+seed: 0                   # trial k uses rng([seed, k]): same config + seed -> same episode
+workers: 1                # processes over trials (joblib); results do not depend on it
+out: closedloop-out       # single runs; a multirun writes into each job's hydra dir
+save_episodes: true       # episodes/trial-XXX (episode.json + timeseries.parquet) for `snapfit viz`
+plots: true
+# Perception error: arm 2's staging pose is off by a random lateral offset, uniform in a disc of
+# this radius (mm) perpendicular to the insertion axis (paper: "sub-millimeter misalignments").
+misalignment_mm: 0.8
+robots: [fr3, heal]       # arm 1 holds the mate, arm 2 inserts the part (the paper's platform)
+
+ds:                       # the authors' public defaults
+  k1: 5.0
+  k2: 10.0
+  eta: 0.5
+  eps: 1.0e-3
+  alpha_min: 1.0
+  alpha_max: 5.0
+  delta: 1.0e-2           # m
+  switch_z: 0.99          # phase switch when all active arms have z_i > 0.99
+  rate_hz: 100.0
+  lookahead_s: 0.01       # the authors' internal integration step dt
+  k_rot: 2.0
+
+vic:                      # paper "Experimental Setup"
+  k0: 2000.0              # N/m
+  kf: 100.0               # N/m
+  lam: 10.0               # 1/s
+  alpha: 2.0              # D = alpha sqrt(K)
+  schedule: intended      # intended: Kf+(K0-Kf)e^{-l(t-ts)}; printed: the paper's eq. as typeset
+
+layout:                   # work cell (m, world); assumed bench layout, arms facing each other
+  base_hold: [0.0, 0.0, 0.0]
+  base_insert: [1.1, 0.0, 0.0]
+  assembly: [0.52, 0.0, 0.40]     # arm 1's tool tip while it holds the mate (p1^(3) = p1^(4))
+  rest_hold: [0.40, -0.12, 0.48]  # p1^(1)
+  rest_insert: [0.72, 0.12, 0.48] # p2^(1)
+  fixture_hold: [0.46, -0.08, 0.36]   # p1^(2): where the mate is picked
+  fixture_insert: [0.68, 0.08, 0.36]  # p2^(2): where the part is picked
+  approach_gap_mm: 6.0    # staging p2^(3): part interface this far before the groove entry
+  overtravel_mm: 6.0      # p2^(4): commanded depth beyond the seat; a K0 = 2000 N/m push needs
+                          # ~ f_peak / K0 = 5.5 mm of spring to pass the lens latch (assumed)
+  mate_depth_mm: 8.0      # arm 1 tool tip -> groove entry (frame held by its edge), assumed
+
+episode:
+  settle_s: 1.0           # keep simulating this long after the insertion ends / VIC triggers
+  phase3_timeout_s: 40.0  # insertion phase longer than this: stuck (no snap)
+  max_s: 150.0
+
+hydra:
+  callbacks:
+    closedloop_table:
+      _target_: snapfit.sim.closedloop.SweepTable
