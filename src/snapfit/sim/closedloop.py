@@ -657,10 +657,10 @@ def run_job(
             res.append(_run_one(c, k, ep_dir))
             if progress:
                 m = res[-1][0]
+                lat = "-" if m["latency_ms"] is None else f"{m['latency_ms']:.0f}"
                 print(
                     f"  trial {k}: {m['outcome']:<14} F_max {m['F_max_N']:5.1f} N  "
-                    f"latency {m['latency_ms'] if m['latency_ms'] is None else round(m['latency_ms'])}"
-                    f" ms  sim {m['sim_s']:.1f} s  RTF {m['rtf']:.1f}x",
+                    f"latency {lat} ms  sim {m['sim_s']:.1f} s  RTF {m['rtf']:.1f}x",
                     flush=True,
                 )
     rows = [r[0] for r in res]
