@@ -17,7 +17,8 @@ split:
   by: none               # none (one trial) | topic (mapping.trials Bool topic) | gaps | table
   gap_s: 2.0             # by=gaps: silence on every stream that separates two trials
   min_trial_s: 0.5       # by=gaps: shorter bursts are not trials
-  table: null            # by=table: CSV/JSON with trial,start_s,stop_s[,part,robot,outcome,...]
+  table: null            # by=table: CSV/JSON trial,start_s,stop_s[,part,robot,outcome,...];
+                         #   times in s since the recording's first log time
 
 resample:
   max_gap_s: 0.05        # longest dropout bridged by interpolation; longer -> null + flagged

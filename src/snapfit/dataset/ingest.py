@@ -117,7 +117,7 @@ def split_windows(rec: Recording, split: DictConfig, path: Path) -> list[Window]
 
 
 def _table_windows(path: Path) -> list[Window]:
-    """A sidecar table: one row per trial, times in s since the recording's first message."""
+    """A sidecar table: one row per trial, times in s since the recording's first log time."""
     if not path.is_file():
         raise SnapfitError("split table not found", path)
     try:

@@ -181,6 +181,7 @@ def read_mcap(path: str | Path, mapping: Mapping) -> Recording:
     }
     metadata: list[dict[str, str]] = []
     seen: dict[str, Callable[[bytes], Any]] = {}
+    first_log = None  # the recording's origin: its first log time, as viewers show it
     topic = None
     try:
         with open(path, "rb") as f:
@@ -198,6 +199,8 @@ def read_mcap(path: str | Path, mapping: Mapping) -> Recording:
                     _check_channel(path, topic, spec.type, spec.encoding, schema, channel)
                     seen[topic] = _decoder(path, topic, spec.encoding, schema)
                 msg = seen[topic](message.data)
+                if first_log is None or message.log_time < first_log:
+                    first_log = message.log_time
                 if kind == "stream" and spec.stamp == "header":
                     stamp = _stamp_ns(msg)
                 else:  # Bool and Float32MultiArray carry no header
@@ -219,10 +222,9 @@ def read_mcap(path: str | Path, mapping: Mapping) -> Recording:
             raise SnapfitError(
                 f"mapped topic {s.topic!r} (stream {s.name!r}) has no messages", path
             )
-    all_t = [t for v in times.values() for t in v]
-    if not all_t:
+    if first_log is None:
         raise SnapfitError("no messages on any mapped topic", path)
-    origin = min(all_t)
+    origin = int(first_log)
 
     def secs(topic: str, offset: float) -> np.ndarray:
         return (np.asarray(times[topic], np.int64) - origin) / 1e9 - offset
