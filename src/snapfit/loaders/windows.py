@@ -45,9 +45,9 @@ class Protocol:
     pre_s: float = 0.05  # samples before onset a positive must include
     transient_s: float = 0.25  # samples after onset a positive must include
     pos_stride: int = 2
-    neg_stride: int = 5
+    neg_stride: int = 1
     guard_s: float = 0.1  # clearance of negatives from any transient
-    neg_per_trial: int | None = 40
+    neg_per_trial: int | None = None
     # streaming
     lag_min_s: float = 0.0
     lag_max_s: float = 0.25

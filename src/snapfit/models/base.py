@@ -52,6 +52,15 @@ class TrainConfig:
         return cls(**d)
 
 
+def focal_loss_np(p: np.ndarray, y: np.ndarray, alpha: float, gamma: float) -> float:
+    """The focal loss of probabilities (for validation monitoring, no autograd)."""
+    p = np.clip(np.asarray(p, np.float64), 1e-7, 1 - 1e-7)
+    y = np.asarray(y, np.float64)
+    pos = -alpha * y * (1 - p) ** gamma * np.log(p)
+    neg = -(1 - alpha) * (1 - y) * p**gamma * np.log(1 - p)
+    return float((pos + neg).mean()) if len(p) else 0.0
+
+
 class Detector:
     """Base class. Subclasses set ``name`` and implement ``_fit_normed`` /
     ``_proba_normed`` plus their own state save/load."""
@@ -232,7 +241,7 @@ class TorchDetector(Detector):
         opt = torch.optim.Adam(self.module.parameters(), lr=cfg.lr)
         gen = np.random.default_rng([cfg.seed, 1])
         y_all = torch.from_numpy(train.labels.astype(np.float32))
-        best = (-1.0, None, 0)  # (val F1, state, epoch)
+        best: tuple = ((-1.0, 0.0), None, 0)  # ((val F1, -val loss), state, epoch)
         history: list[dict] = []
         bar = tqdm(range(cfg.epochs), desc=f"train {self.name}", disable=not cfg.progress)
         for epoch in bar:
@@ -251,9 +260,11 @@ class TorchDetector(Detector):
             t_train = time.perf_counter() - t0
             p_val = self._proba_normed_set(val, cfg.eval_batch)
             tau, f1_val = sweep_threshold(val.labels, p_val)
+            val_loss = focal_loss_np(p_val, val.labels, cfg.focal_alpha, cfg.focal_gamma)
             rec = {
                 "epoch": epoch + 1,
                 "train_loss": total / len(order),
+                "val_loss": val_loss,
                 "val_f1": f1_val,
                 "threshold": tau,
                 "train_s": t_train,
@@ -265,8 +276,11 @@ class TorchDetector(Detector):
                 rec["test_f1"] = window_metrics(test.labels, p_test, tau)["f1"]
             history.append(rec)
             bar.set_postfix(loss=f"{rec['train_loss']:.4f}", val_f1=f"{f1_val:.3f}")
-            if f1_val > best[0]:
-                best = (f1_val, copy.deepcopy(self.module.state_dict()), epoch)
+            # early stopping on validation F1; a tie (F1 often saturates on a small
+            # validation split) goes to the lower validation focal loss
+            score = (f1_val, -val_loss)
+            if score > best[0]:
+                best = (score, copy.deepcopy(self.module.state_dict()), epoch)
             elif epoch - best[2] >= cfg.patience:
                 break
         if best[1] is not None:

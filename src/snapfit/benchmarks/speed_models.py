@@ -1,0 +1,121 @@
+"""``python -m snapfit.benchmarks.speed models [--dataset DIR] [--steps N]``
+
+On ONE CPU thread: per-step streaming latency (p50/p99) and batch throughput of
+snapnet, cnn1d, rrnn and svm, training time per epoch on the dataset's training
+split, and how long windowing the dataset takes. Printed, never asserted.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")  # before torch is imported
+
+import argparse  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+MODELS = ("snapnet", "cnn1d", "rrnn", "svm")
+DEFAULT_DATASETS = ("/tmp/snapfit-paper", "/tmp/snapfit-quick")
+
+
+def pick_dataset(arg: str | None) -> Path:
+    if arg:
+        return Path(arg)
+    for d in DEFAULT_DATASETS:
+        if (Path(d) / "meta" / "info.json").is_file():
+            return Path(d)
+    raise SystemExit(
+        "no dataset found: pass --dataset DIR (e.g. snapfit synth preset=paper out=DIR)"
+    )
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m snapfit.benchmarks.speed models")
+    ap.add_argument("--dataset", default=None)
+    ap.add_argument("--steps", type=int, default=3000, help="streaming steps per model")
+    ap.add_argument("--models", default=",".join(MODELS))
+    ap.add_argument("--max-train", type=int, default=8000, help="training windows for one epoch")
+    args = ap.parse_args(argv)
+
+    import torch
+
+    torch.set_num_threads(1)
+    import snapfit.models as M
+    from snapfit.loaders import Protocol, SplitSpec, build_windows, split_trials, window_index
+    from snapfit.loaders import open as open_dataset
+
+    ds = open_dataset(pick_dataset(args.dataset))
+    print(f"dataset {ds.path}: {len(ds)} trials, {ds.info['counts']['samples']} samples")
+    print(
+        f"torch {torch.__version__}, threads {torch.get_num_threads()}, "
+        f"load avg {' '.join(f'{x:.2f}' for x in os.getloadavg())}"
+    )
+    ch = ds.modality_channels("joint_velocity")
+    proto = Protocol()
+
+    # -- windowing ------------------------------------------------------------------
+    t0 = time.perf_counter()
+    every = build_windows(ds, ds.trials, ch, proto)
+    t_read_and_cut = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    idx = window_index(ds.trials.reset_index(drop=True), proto, ds.sample_rate_hz)
+    view = every.view  # all stride-1 windows of the whole dataset, as one strided view
+    t_cut = time.perf_counter() - t0
+    print(
+        f"windowing: {len(idx)} segmented windows + a view of {view.shape[0]} stride-1 windows "
+        f"[{view.shape[1]}x{view.shape[2]}] in {t_cut * 1e3:.1f} ms "
+        f"(with reading {len(ds)} trials from Parquet: {t_read_and_cut:.2f} s)"
+    )
+
+    ids = split_trials(ds.trials, SplitSpec())
+    sets = {
+        k: build_windows(
+            ds, ds.trials.loc[v], ch, proto, 0, args.max_train if k == "train" else None
+        )
+        for k, v in ids.items()
+    }
+    trial = sets["test"].trial(int(sets["test"].trial_ids[0]))
+    stream = np.resize(trial, (args.steps + proto.window, trial.shape[1]))  # repeat the trial
+    batch = sets["test"].windows()[:4096]
+    if len(batch) < 4096:
+        batch = np.resize(batch, (4096, *batch.shape[1:]))
+
+    print()
+    print(
+        f"{'model':<22}{'params':>9}{'epoch s':>10}{'win/s train':>13}"
+        f"{'step p50 ms':>13}{'step p99 ms':>13}{'batch win/s':>13}"
+    )
+    cfg = M.TrainConfig(epochs=1, patience=1, progress=False, threads=1)
+    for name in args.models.split(","):
+        det = M.get(name)
+        t0 = time.perf_counter()
+        hist = det.fit(sets["train"], sets["val"], cfg)
+        epoch_s = hist[0]["train_s"] if hist else time.perf_counter() - t0
+        n_params = (
+            sum(p.numel() for p in det.module.parameters())
+            if hasattr(det, "module") and det.module is not None
+            else det.sv.size  # svm: support-vector coordinates
+        )
+        sd = M.StreamingDetector(det)
+        sd.run(stream)
+        lat = np.asarray(sd.latencies[proto.window :]) * 1e3
+        det.predict_proba(batch[:256])  # warm-up
+        t0 = time.perf_counter()
+        det.predict_proba(batch)
+        thr = len(batch) / (time.perf_counter() - t0)
+        n_train = hist[0].get("train_windows", len(sets["train"])) if hist else len(sets["train"])
+        print(
+            f"{name:<22}{n_params:>9}{epoch_s:>10.2f}{n_train / epoch_s:>13.0f}"
+            f"{np.percentile(lat, 50):>13.3f}{np.percentile(lat, 99):>13.3f}{thr:>13.0f}"
+        )
+    print(
+        f"\n(one epoch = {len(sets['train'])} training windows, batch 64, Adam; svm: one SVC fit"
+        f" on <= {M.get('svm').hparams['max_train']} windows; {args.steps} streaming steps)"
+    )
+
+
+if __name__ == "__main__":
+    main()
