@@ -77,6 +77,7 @@ def log_geoms(rec: rr.RecordingStream, path: str, geoms: list[dict[str, Any]]) -
                 translations=start,
                 quaternions=xyzw,
                 colors=colors,
+                fill_mode=solid,
             )
         elif kind == "cylinder":
             arch = rr.Cylinders3D(

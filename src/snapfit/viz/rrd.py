@@ -14,6 +14,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -79,11 +80,18 @@ def merge_rrd(parts: list[Path], out: Path) -> None:
         raise SnapfitError(f"rerun rrd merge failed: {' '.join(tail)}", out)
 
 
-def write_rrd(jobs: Iterable[RecordingJob], out: str | Path, blueprint: rrb.Blueprint) -> int:
+def write_rrd(
+    jobs: Iterable[RecordingJob],
+    out: str | Path,
+    blueprint: rrb.Blueprint,
+    timings: dict[str, float] | None = None,
+) -> int:
     """Write every job's recording (plus the default blueprint) to ``out`` atomically.
 
-    Returns the number of recordings written.
+    Returns the number of recordings written; ``timings`` (if given) receives the
+    seconds spent logging (``log_s``) and merging (``merge_s``).
     """
+    t0 = time.perf_counter()
     out = Path(out)
     if out.suffix != ".rrd":
         raise SnapfitError("output must be a .rrd file", out)
@@ -98,12 +106,15 @@ def write_rrd(jobs: Iterable[RecordingJob], out: str | Path, blueprint: rrb.Blue
             parts.append(part)
         if not parts:
             raise SnapfitError("nothing to write (no trials selected)", out)
+        t1 = time.perf_counter()
         staged = tmpdir / "merged.rrd"
         if len(parts) == 1:
             staged = parts[0]
         else:
             merge_rrd(parts, staged)
         os.replace(staged, out)
+        if timings is not None:
+            timings.update(log_s=t1 - t0, merge_s=time.perf_counter() - t1)
         return len(parts)
     finally:
         shutil.rmtree(tmpdir, ignore_errors=True)
