@@ -17,6 +17,7 @@ import pytest
 import yaml
 from ingest_helpers import snapfit
 
+from snapfit import loaders
 from snapfit.dataset import open_dataset, write_dataset
 from snapfit.errors import SnapfitError
 from snapfit.loaders.download import fetch, load_registry, publish
@@ -103,7 +104,7 @@ def accepted(cache: Path) -> list[Path]:
     return found
 
 
-def test_good_archive_installs_and_opens_offline(server, archive, tmp_path) -> None:
+def test_good_archive_installs_and_opens_offline(server, archive, tmp_path, monkeypatch) -> None:
     body, entry = archive
     server.routes["/tiny-v1.tar.gz"] = (body, "ok")
     reg = registry(tmp_path, f"{server.url}/tiny-v1.tar.gz", body, entry)
@@ -131,7 +132,10 @@ def test_good_archive_installs_and_opens_offline(server, archive, tmp_path) -> N
     server.stop()  # offline from here on: no server, and a second fetch must not need one
     server.routes.clear()
     assert fetch("tiny", cache, registry=reg) == path
-    assert len(open_dataset(path)) == 4
+    monkeypatch.setenv("SNAPFIT_CACHE", str(cache))
+    monkeypatch.setenv("SNAPFIT_REGISTRY", str(reg))
+    ds = loaders.open("tiny")  # the Python API, offline
+    assert ds.path == path and len(ds) == 4
 
 
 def test_resumes_an_interrupted_transfer(server, archive, tmp_path) -> None:
@@ -222,13 +226,14 @@ def test_only_https_off_loopback(archive, tmp_path) -> None:
         fetch("tiny", tmp_path / "cache", registry=reg)
 
 
-def test_file_mirror_and_registry_listing(archive, tmp_path) -> None:
+def test_file_mirror_and_registry_listing(archive, tmp_path, monkeypatch) -> None:
     body, entry = archive
     f = tmp_path / "mirror" / "tiny-v1.tar.gz"
     f.parent.mkdir()
     f.write_bytes(body)
     reg = registry(tmp_path, f.as_uri(), body, entry)
     assert len(open_dataset(fetch("tiny", tmp_path / "cache", registry=reg))) == 4
+    monkeypatch.delenv("SNAPFIT_REGISTRY", raising=False)
     assert load_registry() == {}  # nothing is published: the shipped registry is honest
     r = snapfit("download")
     assert r.returncode == 0 and "no datasets are published" in r.stdout

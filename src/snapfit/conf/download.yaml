@@ -3,7 +3,7 @@ defaults:
   - _self_
 
 name: null               # registry name; null lists the registry
-registry: null           # extra registry YAML (same format as snapfit/data/datasets.yaml)
+registry: null           # extra registry YAML (format of snapfit/data/datasets.yaml); null: $SNAPFIT_REGISTRY
 cache_dir: null          # null: $SNAPFIT_CACHE, else $SNAPFIT_DATA, else ~/.cache/snapfit
 force: false             # re-download even if a verified copy is cached
 retries: 3               # attempts per URL (a partial transfer resumes with an HTTP Range request)

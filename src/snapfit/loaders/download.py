@@ -102,9 +102,11 @@ def _parse_registry(text: str, where: str) -> dict[str, Entry]:
 
 
 def load_registry(registry: str | Path | None = None) -> dict[str, Entry]:
-    """The shipped registry, with entries of ``registry`` (a YAML file) added/overriding."""
+    """The shipped registry, with entries of ``registry`` (a YAML file; default
+    ``$SNAPFIT_REGISTRY``, so ``snapfit.loaders.open(name)`` sees a lab's own) added."""
     shipped = resources.files("snapfit").joinpath("data", "datasets.yaml")
     entries = _parse_registry(shipped.read_text(), "snapfit/data/datasets.yaml")
+    registry = registry or os.environ.get("SNAPFIT_REGISTRY") or None
     if registry is not None:
         path = Path(registry)
         if not path.is_file():
