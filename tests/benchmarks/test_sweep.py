@@ -3,27 +3,12 @@
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pandas as pd
 
 
-def snapfit(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    env = dict(os.environ, OMP_NUM_THREADS="1", SNAPFIT_CACHE=str(cwd / "cache"))
-    return subprocess.run(
-        [sys.executable, "-m", "snapfit.cli", *args],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        env=env,
-        timeout=240,
-    )
-
-
-def test_sweep_one_row_per_job_including_a_failed_one(tmp_path: Path, mixed_dataset: Path):
+def test_sweep_one_row_per_job_including_a_failed_one(snapfit, tmp_path, mixed_dataset: Path):
     sweep = tmp_path / "sweep"
     missing = tmp_path / "no-such-dataset"
     r = snapfit(
@@ -75,7 +60,7 @@ def test_sweep_one_row_per_job_including_a_failed_one(tmp_path: Path, mixed_data
     assert (sweep / "tables" / "methods.md").read_bytes() == before  # job 1 was cnn1d
 
 
-def test_aggregate_bad_dir_is_one_line(tmp_path: Path):
+def test_aggregate_bad_dir_is_one_line(snapfit, tmp_path: Path):
     r = snapfit("bench", "aggregate", f"dir={tmp_path / 'nope'}", cwd=tmp_path)
     assert r.returncode == 2
     assert len(r.stderr.strip().splitlines()) == 1 and "no such sweep directory" in r.stderr

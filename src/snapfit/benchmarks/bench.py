@@ -11,6 +11,8 @@ Two ways in, both real hydra multiruns:
 * ``snapfit bench preset=quick|paper`` (no ``-m``): runs the preset's tables one
   after another, each as the ``snapfit bench -m table=<name> ...`` multirun it
   prints, into ``out/<table>/``, then aggregates ``out/`` and prints the wall time.
+  Without ``dataset=`` the first sweep synthesises the preset's dataset into a
+  cache (see :mod:`snapfit.benchmarks.datasets`); the rest reuse it.
 
 A job never raises: an exception becomes a ``status=failed`` record (hydra's
 sweeper would otherwise abort the remaining jobs), so the tables show a failed row.
@@ -43,6 +45,7 @@ from snapfit.benchmarks.records import (
     dataset_fingerprint,
     error_record,
     provenance,
+    source_digest,
     write_record,
 )
 from snapfit.dataset.atomic import write_json_atomic
@@ -115,7 +118,11 @@ def run_job(cfg: DictConfig) -> dict[str, Any]:
         record["dataset"] = dataset_fingerprint(dataset)
         jcfg = job_config(cfg, dataset)
         record["config"] = jcfg
-        key = cell_key(cfg.runner, jcfg, record["dataset"]["sha256"])
+        # the preset run pins the code digest it started with, so that a file saved in
+        # the tree mid-run does not make later tables retrain what earlier ones did
+        record["provenance"]["source_sha256"] = source_digest()
+        code = cfg.bench.get("code") or record["provenance"]["source_sha256"]
+        key = cell_key(cfg.runner, jcfg, record["dataset"]["sha256"], code)
         record["cell"] = key
         reused = _reuse(cfg, key)
         if reused is not None:
@@ -170,7 +177,7 @@ def _remember(cfg: DictConfig, key: str, metrics: dict[str, Any], job_dir: Path)
 
 
 # -- a preset: every table, each as its own multirun --------------------------------------------
-_NOT_PASSED = {"table", "out", "dataset", "tables"}
+_NOT_PASSED = {"table", "out", "tables"}
 
 
 def _value(path: Path) -> str:
@@ -181,15 +188,15 @@ def _value(path: Path) -> str:
     return "'" + text.replace("\\", "\\\\").replace("'", "\\'") + "'"
 
 
-def table_command(table: str, out: Path, dataset: Path, passthrough: list[str]) -> list[str]:
+def table_command(table: str, out: Path, code: str, passthrough: list[str]) -> list[str]:
     """The `snapfit bench -m ...` arguments of one table's sweep (printed, then run)."""
     return [
         "bench",
         "-m",
         f"table={table}",
-        f"dataset={_value(dataset)}",
         f"hydra.sweep.dir={_value(out / table)}",
         f"bench.reuse={_value(out / '.reuse')}",
+        f"+bench.code={code}",
         *passthrough,
     ]
 
@@ -210,11 +217,11 @@ def run_preset(cfg: DictConfig) -> dict[str, Any]:
     ]
     t0 = time.perf_counter()
     load0 = os.getloadavg()[0]
-    dataset = ensure_dataset(cfg)
+    code = source_digest()
     env = dict(os.environ, OMP_NUM_THREADS=str(cfg.bench.threads_per_job))
     crashed = []
     for table in tables:
-        args = table_command(table, out, dataset, passthrough)
+        args = table_command(table, out, code, passthrough)
         print(f"bench: [{table}] snapfit {' '.join(shlex.quote(a) for a in args)}", flush=True)
         rc = subprocess.call([sys.executable, "-m", "snapfit.cli", *args], env=env)
         if rc != 0:

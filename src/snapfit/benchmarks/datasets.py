@@ -1,10 +1,19 @@
 """Which dataset a benchmark runs on: the one given, or the preset's, synthesised once.
 
 ``dataset=DIR`` (or a registered name) is used as is. With ``dataset=null`` the
-preset's synthetic dataset is built into a cache directory named by a digest of
-the synth config and the simulator's source, so every job of every sweep (and
-the next ``snapfit bench``) reuses it; a file lock makes parallel jobs wait
-for one synthesis instead of racing.
+preset's synthetic dataset is built into ``$SNAPFIT_CACHE/datasets/bench-<digest>``
+(default ``~/.cache/snapfit``), the digest covering the synth config, the Heal-like
+extra and the simulator's source, so every job of every sweep (and the next
+``snapfit bench``) reuses it; a file lock makes parallel jobs wait for one
+synthesis instead of racing.
+
+The bench dataset is the preset's FR3-like synthesis. The cross-robot table
+(``robots: [fr3, heal]``) runs on that plus ``bench.heal`` Heal-like trials (the
+paper's Heal table: five parts, 15 trials each), merged into one dataset so that
+the cross-robot split (train FR3-like, test Heal-like) sees both; the other
+tables stay FR3-only, as in the paper. Syntheses are made by the real
+``snapfit synth`` command in a subprocess, which keeps its hydra composition
+apart from the running bench app.
 """
 
 from __future__ import annotations
@@ -13,16 +22,24 @@ import fcntl
 import hashlib
 import json
 import os
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
 import snapfit
+from snapfit.dataset.reader import Dataset
+from snapfit.dataset.schema import Trial
+from snapfit.dataset.store import DatasetWriter
 from snapfit.errors import SnapfitError
 
 #: sources whose change makes a cached synthetic dataset stale
 _SIM_SOURCES = ("sim", "dataset/synth.py", "conf/part", "conf/robot", "conf/sensor")
+#: Heal-like trial ids start here, clear of the FR3-like synthesis's 0..n-1
+HEAL_ID_OFFSET = 1_000_000
 
 
 def cache_root() -> Path:
@@ -42,37 +59,102 @@ def _source_digest() -> str:
     return h.hexdigest()
 
 
-def synth_cache_dir(synth_cfg: dict[str, Any]) -> Path:
-    cfg = {k: v for k, v in synth_cfg.items() if k not in ("out", "workers", "plots")}
-    payload = json.dumps({"synth": cfg, "src": _source_digest()}, sort_keys=True, default=str)
-    return cache_root() / "datasets" / f"synth-{hashlib.sha256(payload.encode()).hexdigest()[:16]}"
-
-
 def _is_complete(path: Path) -> bool:
     return (path / "meta" / "info.json").is_file()
+
+
+def _override(key: str, value: Any) -> str:
+    """``key=value`` in hydra's override grammar (lists as ``[a,b]``)."""
+    if isinstance(value, list):
+        return f"{key}=[{','.join(str(v) for v in value)}]"
+    return f"{key}={'null' if value is None else value}"
+
+
+def synth_runs(cfg: DictConfig) -> list[dict[str, Any]]:
+    """The `snapfit synth` runs behind this bench's dataset: robot, overrides, id offset.
+
+    ``robots`` (a bench key; the cross-robot table sets ``[fr3, heal]``) says which.
+    """
+    synth = OmegaConf.to_container(cfg.synth, resolve=True)
+    assert isinstance(synth, dict)
+
+    def overrides(values: dict[str, Any], robot: str) -> list[str]:
+        return [*(_override(f"synth.{k}", v) for k, v in sorted(values.items())), f"robot={robot}"]
+
+    runs = [{"robot": "fr3", "overrides": overrides(synth, "fr3"), "offset": 0}]
+    if "heal" in list(cfg.get("robots") or []):
+        heal = OmegaConf.to_container(cfg.bench.heal, resolve=True)
+        assert isinstance(heal, dict)
+        ov = overrides({**synth, **heal}, "heal")
+        runs.append({"robot": "heal", "overrides": ov, "offset": HEAL_ID_OFFSET})
+    return runs
+
+
+def _digest(obj: Any) -> str:
+    payload = json.dumps({"obj": obj, "src": _source_digest()}, sort_keys=True)
+    return hashlib.sha256(payload.encode()).hexdigest()[:16]
 
 
 def ensure_dataset(cfg: DictConfig) -> Path:
     """The dataset directory for this benchmark, synthesising the preset's if needed."""
     if cfg.get("dataset"):
         return _given(str(cfg.dataset))
-    synth_cfg = OmegaConf.to_container(cfg.synth, resolve=True)
-    assert isinstance(synth_cfg, dict)
-    out = synth_cache_dir(synth_cfg)
+    runs = synth_runs(cfg)
+    root = cache_root() / "datasets"
+    parts = [_once(root / f"synth-{_digest(r)}", lambda out, r=r: _synth(r, out)) for r in runs]
+    if len(parts) == 1:
+        return parts[0]
+    sources = [(p, r["offset"]) for p, r in zip(parts, runs, strict=True)]
+    return _once(root / f"merged-{_digest(runs)}", lambda out: merge_datasets(sources, out))
+
+
+def _once(out: Path, make) -> Path:
+    """``make(out)`` unless ``out`` is already a complete dataset; one maker at a time."""
     if _is_complete(out):
         return out
     out.parent.mkdir(parents=True, exist_ok=True)
     with open(out.parent / f".{out.name}.lock", "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)  # another job may be synthesising it right now
+        fcntl.flock(lock, fcntl.LOCK_EX)  # another job may be making it right now
         if not _is_complete(out):
-            try:
-                from snapfit.dataset.synth import synthesize
-            except ImportError as e:
-                raise SnapfitError(
-                    f"no dataset given and the simulator is not available ({e}); pass dataset=DIR"
-                ) from None
-            print(f"bench: synthesising the preset's dataset once into {out}", flush=True)
-            synthesize(synth_cfg, out)
+            if out.exists():
+                shutil.rmtree(out)  # a maker was killed before its commit: start over
+            make(out)
+    return out
+
+
+def _synth(run: dict[str, Any], out: Path) -> None:
+    args = ["synth", f"out={out}", *run["overrides"]]
+    print(f"bench: synthesising once: snapfit {' '.join(args)}", flush=True)
+    rc = subprocess.call([sys.executable, "-m", "snapfit.cli", *args])
+    if rc != 0:
+        raise SnapfitError(f"`snapfit synth` exited with code {rc}", out)
+
+
+def merge_datasets(sources: list[tuple[Path, int]], out: Path) -> Path:
+    """One dataset holding every trial of ``sources``, trial ids shifted by each offset.
+
+    Trials keep their stored split and metadata; the data is copied channel by
+    channel through the normal writer (atomic commit, checksums, validation rules).
+    """
+    first = Dataset(sources[0][0])
+    provenance = {
+        "generator": "snapfit bench (merge)",
+        "sources": [
+            {"path": str(p), "offset": off, "provenance": Dataset(p).info.get("provenance")}
+            for p, off in sources
+        ],
+    }
+    seed = int(first.info["split"]["seed"])
+    with DatasetWriter(out, first.channels, provenance=provenance, split_seed=seed) as w:
+        for path, offset in sources:
+            ds = Dataset(path)
+            if ds.channels != first.channels:
+                raise SnapfitError("cannot merge: channel table differs", path)
+            for tid in ds.trials.index:
+                meta = ds.meta(int(tid))
+                meta.trial_id = int(tid) + offset
+                _, x, names = ds.read_arrays(int(tid))
+                w.add(Trial(meta, {n: x[:, k] for k, n in enumerate(names)}))
     return out
 
 

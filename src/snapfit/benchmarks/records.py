@@ -93,11 +93,22 @@ def _natural(path: Path, root: Path) -> tuple:
     return tuple((0, int(p), "") if p.isdigit() else (1, 0, p) for p in parts)
 
 
-def cell_key(runner: str, job_cfg: dict[str, Any], fingerprint: str) -> str:
+def source_digest() -> str:
+    """sha256 over snapfit's own .py/.yaml files: the code a job ran, even uncommitted."""
+    pkg = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    for f in sorted(pkg.rglob("*")):
+        if f.suffix in (".py", ".yaml") and f.is_file() and "__pycache__" not in f.parts:
+            h.update(f.relative_to(pkg).as_posix().encode())
+            h.update(f.read_bytes())
+    return h.hexdigest()
+
+
+def cell_key(runner: str, job_cfg: dict[str, Any], fingerprint: str, code: str) -> str:
     """What makes two jobs the same computation: runner, resolved config minus the
-    dataset path (the fingerprint stands for the data), and the code version."""
+    dataset path (the fingerprint stands for the data), and the code (``source_digest``)."""
     cfg = dict(job_cfg)
     cfg.pop("dataset", None)
-    payload = {"runner": runner, "cfg": cfg, "data": fingerprint, "code": provenance()["git_sha"]}
+    payload = {"runner": runner, "cfg": cfg, "data": fingerprint, "code": code}
     payload["version"] = __version__
     return hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()

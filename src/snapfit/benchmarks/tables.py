@@ -246,7 +246,7 @@ def parts_table(spec: TableSpec, records: list[Record]) -> pd.DataFrame:
                     "key": part,
                     "detection rate": rate(d, n),
                     "detection rate (paper)": rate(paper.get("detected"), paper.get("trials")),
-                    "status": status_note(rec),
+                    "status": "",  # the job's status is on its overall row
                     "job": job_name(rec),
                 }
             )
@@ -283,7 +283,8 @@ def curve_table(spec: TableSpec, records: list[Record]) -> pd.DataFrame:
     curves = [c for c in curves if c]
     if not curves:
         return pd.DataFrame(columns=["epoch", "mean_f1", "std_f1", "folds"])
-    df = pd.DataFrame(curves).T  # rows: epochs, columns: folds
+    n = max(len(c) for c in curves)
+    df = pd.DataFrame([c + [math.nan] * (n - len(c)) for c in curves]).T  # epochs x folds
     return pd.DataFrame(
         {
             "epoch": range(1, len(df) + 1),

@@ -18,6 +18,8 @@ defaults:
 # a snapfit dataset directory or registered name; null = the preset's synthetic
 # dataset, synthesised once into $SNAPFIT_CACHE (default ~/.cache/snapfit)
 dataset: null
+# robots of the synthetic dataset (dataset=null): the cross-robot table adds heal
+robots: [fr3]
 # where `snapfit bench preset=...` (no -m) puts one sweep per table, tables/ and plots/
 out: multirun/bench/${now:%Y-%m-%d_%H-%M-%S}
 # "module:function" called as fn(job_config, out_dir) -> metrics dict in every job

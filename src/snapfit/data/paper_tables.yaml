@@ -73,7 +73,7 @@ detection_heal:
     usb_c: {label: Type-C USB Cable, detected: 8, trials: 15}
     lens_frame: {label: 3D-printed Lens & Frame, detected: 12, trials: 15}
     estop_button: {label: E-stop, detected: 15, trials: 15}
-  overall_recall: 0.826
+  overall_recall: 0.826  # as printed; 62/75 = 82.67%, so the paper truncated rather than rounded
 
 # Figure fig:learning_curves: test F1 vs epoch, mean +- std over five folds,
 # 500 epochs; the paper gives only the qualitative shape.

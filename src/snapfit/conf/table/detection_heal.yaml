@@ -8,6 +8,8 @@ defaults:
   - override /protocol: segmented
   - override /split: cross_robot
   - _self_
+# with dataset=null: the preset's FR3-like synthesis plus bench.heal Heal-like trials
+robots: [fr3, heal]
 hydra:
   sweeper:
     params:

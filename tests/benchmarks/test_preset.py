@@ -1,0 +1,57 @@
+"""`snapfit bench preset=...`: one real multirun per table, then one aggregate of all."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pandas as pd
+
+from snapfit.benchmarks.datasets import HEAL_ID_OFFSET, merge_datasets
+from snapfit.dataset import Dataset, validate, write_dataset
+from trialgen import channels, fixture_trials
+
+
+def test_preset_runs_every_table_as_a_multirun_and_reuses_cells(snapfit, tmp_path, mixed_dataset):
+    out = tmp_path / "bench"
+    r = snapfit(
+        "bench",
+        "preset=tiny",
+        f"dataset={mixed_dataset}",
+        f"out={out}",
+        "bench.tables=[methods,ablation]",
+        "model=snapnet",  # given after a table's sweep params, it narrows each to one job
+        cwd=tmp_path,
+    )
+    assert r.returncode == 0, r.stderr[-2000:]
+    for table in ("methods", "ablation"):  # the exact command of each sweep is printed
+        assert f"snapfit bench -m table={table} hydra.sweep.dir={out / table} " in r.stdout
+        assert (out / table / "multirun.yaml").is_file()  # a real hydra multirun
+        assert (out / table / "tables" / f"{table}.md").is_file()  # its callback ran
+    assert re.search(r"bench: 2 tables, 2 jobs \(2 ok\) in [0-9.]+ s wall", r.stdout), r.stdout
+    results = pd.read_csv(out / "tables" / "results.csv")
+    assert results["table"].tolist() == ["ablation", "methods"]
+    ablation = pd.read_csv(out / "tables" / "ablation.csv").set_index("key")
+    # SnapNet of Table V is the same computation as SnapNet of Table IV: reused, equal
+    assert ablation.loc["snapnet", "status"] == "ok (reused)"
+    methods = pd.read_csv(out / "tables" / "methods.csv").set_index("key")
+    assert ablation.loc["snapnet", "f1"] == methods.loc["snapnet", "f1"]
+    assert {"methods_f1.png", "ablation_f1.png"} <= {p.name for p in (out / "plots").iterdir()}
+
+    r = snapfit("bench", "preset=tiny", f"dataset={mixed_dataset}", f"out={out}", cwd=tmp_path)
+    assert r.returncode == 2 and "not empty" in r.stderr  # never overwrites a finished run
+
+
+def test_merge_keeps_every_trial_and_shifts_ids(tmp_path: Path):
+    fr3, heal = tmp_path / "fr3", tmp_path / "heal"
+    write_dataset(fr3, fixture_trials(6), channels())
+    write_dataset(heal, fixture_trials(4, robot="heal"), channels())
+    out = merge_datasets([(fr3, 0), (heal, HEAL_ID_OFFSET)], tmp_path / "merged")
+    validate(out)
+    ds = Dataset(out)
+    assert ds.trials["robot"].value_counts().to_dict() == {"fr3": 6, "heal": 4}
+    assert ds.trials.loc[HEAL_ID_OFFSET + 2, "split"] == Dataset(heal).trials.loc[2, "split"]
+    a = Dataset(heal).read_trial(2, "joint_velocity")
+    b = ds.read_trial(HEAL_ID_OFFSET + 2, "joint_velocity")
+    pd.testing.assert_frame_equal(a, b)  # the 7th joint stays null on the 6-DoF robot
+    assert b["joint_vel_6"].isna().all()

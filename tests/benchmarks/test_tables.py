@@ -1,0 +1,126 @@
+"""Table building from job records, the paper's numbers file, and the table configs."""
+
+from __future__ import annotations
+
+from importlib import resources
+
+import pytest
+from hydra import compose, initialize_config_module
+from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+from hydra.core.global_hydra import GlobalHydra
+from hydra.core.override_parser.overrides_parser import OverridesParser
+
+from snapfit.benchmarks import tables
+from snapfit.dataset.schema import MODALITIES
+
+CONF = resources.files("snapfit.conf")
+
+
+def rec(status="ok", **choices):
+    return {"status": status, "choices": choices, "_rel": "t/0", "metrics": {}}
+
+
+def test_paper_numbers_cover_every_table_and_name_real_things():
+    paper = tables.paper_tables()
+    assert set(paper) == {s.name for s in tables.SPECS}
+    assert paper["sensor_modalities"]["rows"]["joint_velocity"]["f1"] == 0.8822
+    assert paper["methods"]["rows"]["snapnet"]["tp"] == 440
+    models = {p.name.removesuffix(".yaml") for p in CONF.joinpath("model").iterdir()}
+    parts = {p.name.removesuffix(".yaml") for p in CONF.joinpath("part").iterdir()}
+    assert set(paper["sensor_modalities"]["rows"]) <= set(MODALITIES)
+    assert set(paper["methods"]["rows"]) | set(paper["ablation"]["rows"]) <= models
+    for name in ("detection_fr3", "detection_heal"):
+        rows = paper[name]["rows"]
+        assert set(rows) <= parts
+        recall = sum(r["detected"] for r in rows.values()) / sum(r["trials"] for r in rows.values())
+        # the Heal table prints 82.6% for 62/75 = 82.67%: truncated, not rounded
+        assert recall == pytest.approx(paper[name]["overall_recall"], abs=1e-3)
+
+
+EXPECTED_JOBS = {
+    "sensor_modalities": 7,
+    "methods": 3,
+    "ablation": 4,
+    "streaming_gap": 4,
+    "detection_fr3": 1,
+    "detection_heal": 1,
+    "learning_curve": 5,
+}
+
+
+@pytest.mark.parametrize("table", sorted(EXPECTED_JOBS))
+def test_table_config_composes_and_sweeps(table):
+    assert table in tables.SPEC_BY_NAME
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_module("snapfit.conf", version_base="1.3"):
+            cfg = compose("bench", overrides=[f"table={table}"], return_hydra_config=True)
+    finally:
+        GlobalHydra.instance().clear()
+    params = [f"{k}={v}" for k, v in cfg.hydra.sweeper.params.items()]
+    jobs = BasicSweeper.split_arguments(OverridesParser.create().parse_overrides(params), None)[0]
+    assert len(jobs) == EXPECTED_JOBS[table]
+    assert cfg.hydra.callbacks.aggregate._target_.endswith("AggregateCallback")
+    if table == "detection_heal":
+        assert cfg.split.name == "cross_robot" and list(cfg.robots) == ["fr3", "heal"]
+    if table == "learning_curve":
+        assert cfg.train.patience == cfg.train.epochs  # every fold runs every epoch
+
+
+def test_untagged_jobs_land_in_the_table_their_choices_match():
+    spec = tables.SPEC_BY_NAME["sensor_modalities"]
+    cnn = rec(model="cnn1d", modality="tactile", protocol="segmented", split="random")
+    snap = rec(model="snapnet", modality="tactile", protocol="segmented", split="random")
+    tagged = rec(model="snapnet", modality="joint_velocity", table="sensor_modalities")
+    assert spec.accepts(cnn) and not spec.accepts(snap) and spec.accepts(tagged)
+    df = tables.build(spec, [cnn])
+    assert len(df) == 7  # every paper row, ours filled where a job ran
+    row = df[df["key"] == "tactile"].iloc[0]
+    assert row["status"] == "ok" and row["f1 (paper)"] == 0.6922
+    assert (df[df["key"] != "tactile"]["status"] == "not run").all()
+
+
+def test_part_counts_per_robot_and_overall_recall():
+    per_trial = [
+        {"trial_id": 1, "part": "usb_c", "onsets": 1, "detected": 1, "robot": "heal"},
+        {"trial_id": 2, "part": "usb_c", "onsets": 1, "detected": 0, "robot": "heal"},
+        {"trial_id": 3, "part": "usb_c", "onsets": 2, "detected": 1, "robot": "heal"},
+        {"trial_id": 4, "part": "usb_c", "onsets": 1, "detected": 1, "robot": "fr3"},
+        {"trial_id": 5, "part": "estop_button", "onsets": 0, "detected": 0, "robot": "heal"},
+    ]
+    r = rec(split="cross_robot", table="detection_heal")
+    r["metrics"] = {"event": {"per_trial": per_trial}}
+    assert tables.part_counts(r, "heal") == {"usb_c": (1, 3)}  # all onsets, snap trials only
+    assert tables.part_counts(r, "fr3") == {"usb_c": (1, 1)}
+    df = tables.build(tables.SPEC_BY_NAME["detection_heal"], [r])
+    by = df.set_index("key")
+    assert by.loc["usb_c", "detection rate"] == "1/3 (33.3%)"
+    assert by.loc["usb_c", "detection rate (paper)"] == "8/15 (53.3%)"
+    assert by.loc["overall", "detection rate"] == "33.3%"
+    assert by.loc["overall", "detection rate (paper)"] == "82.6%"
+
+
+def test_learning_curve_mean_std_over_folds_of_unequal_length():
+    spec = tables.SPEC_BY_NAME["learning_curve"]
+    recs = []
+    for hist in ([0.2, 0.6, 0.8], [0.4, 0.8]):
+        r = rec(model="snapnet", split="kfold")
+        r["metrics"] = {"history": [{"epoch": i + 1, "test_f1": f} for i, f in enumerate(hist)]}
+        recs.append(r)
+    recs.append(rec("failed", model="snapnet", split="kfold"))
+    df = tables.build(spec, recs)
+    assert df["mean_f1"].round(6).tolist() == [0.3, 0.7, 0.8]
+    assert df["std_f1"].round(6).tolist() == [0.1, 0.1, 0.0]
+    assert df["folds"].tolist() == [2, 2, 1]
+
+
+def test_markdown_keeps_counts_integral_and_escapes_pipes():
+    r = rec(model="svm", modality="joint_velocity", protocol="segmented", split="random")
+    r["metrics"] = {"window": {"tp": 3, "tn": 40, "accuracy": 0.5, "f1": 0.25}}
+    bad = rec(
+        "failed", model="rrnn", modality="joint_velocity", protocol="segmented", split="random"
+    )
+    bad["error"] = {"type": "ValueError", "message": "a|b"}
+    md = tables.to_markdown(tables.build(tables.SPEC_BY_NAME["methods"], [r, bad]))
+    assert "| SVM (Doltsinis et al.) | 3 | 25 | 40 | 365 | 0.5000 |" in md
+    assert "failed: ValueError a\\|b" in md
