@@ -83,3 +83,12 @@ def test_cli_unknown_part_is_one_line(tmp_path):
     )
     assert r.returncode == 2
     assert r.stderr.strip().count("\n") == 0 and "unknown parts" in r.stderr
+
+
+def test_plots_written(tmp_path):
+    out = synthesize({**SMALL, "n_trials": 3, "plots": True}, tmp_path / "p")
+    pngs = sorted(p.name for p in (out / "plots").glob("*.png"))
+    assert "snap_signatures.png" in pngs and any(p.startswith("modalities_") for p in pngs)
+    for p in (out / "plots").glob("*.png"):
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 10_000
+    validate(out)  # extra plots/ dir does not break the dataset

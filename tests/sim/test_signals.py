@@ -46,11 +46,15 @@ def test_heal_transient_ratio_clearly_smaller(measured):
     assert heal < 0.6 * fr3
 
 
+PAPER_PARTS = ("marker_cap", "highlighter_cap", "bottle_lid", "usb_c", "lens_frame", "estop_button")
+
+
 @pytest.mark.xfail(
-    reason="measured: the FR3's USB-C transient is dominated by the plug decelerating on its "
-    "seat right after the tiny detent, so it is not yet the smallest (see issue 3 report)",
+    reason="measured, not met: after its short detent the FR3 still has to stop on the USB-C "
+    "seat, and that stop dominates the 50 ms window (bottle_lid/estop_button come out "
+    "smaller); see the issue 3 report",
     strict=False,
 )
 def test_usb_c_gives_the_smallest_transient_of_the_papers_parts():
-    peaks = {p: np.median(_ratios("fr3", p)[1]) for p in ("usb_c", "marker_cap", "lens_frame")}
-    assert peaks["usb_c"] == min(peaks.values())
+    peaks = {p: np.median(_ratios("fr3", p)[1]) for p in PAPER_PARTS}
+    assert min(peaks, key=peaks.get) == "usb_c", peaks

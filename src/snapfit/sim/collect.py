@@ -4,8 +4,10 @@ A trial: the arm rests ``pre_s``, then its impedance target moves in a straight 
 the insertion direction at the commanded speed (smooth 50 ms ramp) until the part is seated
 (all latches passed, depth at the seat), or a failure: the force guard trips (premature
 halt, or jam when the part landed on the rim), the part fractures, or the travel runs out.
-Then the target freezes and ``post_s`` more is recorded. In the ``hold`` role the arm holds
-the mate still and a pusher stage moves the part instead.
+After seating it keeps pushing for ``stop_delay_s`` (the script's reaction), then the
+trajectory stops (a halt before seating instead holds the current pose) and ``post_s``
+more is recorded. In the ``hold`` role the arm holds the mate still and a pusher stage
+moves the part instead.
 
 Hard-negative variants (``TrialSpec.variant``): ``aggressive_approach`` (a fast, abrupt
 approach that brakes hard just before contact), ``command_change`` (the commanded speed
@@ -49,6 +51,7 @@ class TrialSpec:
     approach_s: float = 0.8  # free-space time before first contact at the commanded speed
     pre_s: float = 0.3
     post_s: float = 0.6
+    stop_delay_s: float = 0.1  # the collection script's reaction time after seating (assumed)
     stiffness: tuple[float, ...] | None = None  # None: the robot's collect_stiffness
     variant_params: dict[str, float] = field(default_factory=dict)
     seed: int = 0
@@ -151,6 +154,8 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
     s_cmd = 0.0  # commanded travel along u [m]
     x_prev = None
     stop_k = None
+    seated_k = None
+    k_delay = int(round(spec.stop_delay_s / TIMESTEP))
     outcome = None
     halt_force = 0.0
     k_pre = int(spec.pre_s / TIMESTEP)
@@ -197,28 +202,35 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
             # the robot's force guard: compensated axial load-cell force (as on the robot)
             sd = d.sensordata
             f_axial = sd[fsl.start + 2] - mg * sd[gsl.start + 8]
+            halt = False
             if law.broken:
                 # a part that landed on the rim and broke there failed by jamming first
                 outcome = "jam" if law.jammed else "fracture"
-            elif law.latched and x >= part.seat_mm * 1e-3:
-                outcome = "success"
+                halt = True
             elif abs(f_axial) > guard:
-                outcome = "jam" if law.jammed else "premature_halt"
                 halt_force = abs(f_axial)
+                if seated_k is None:
+                    outcome = "jam" if law.jammed else "premature_halt"
+                    halt = True
+                else:
+                    stop_k = k  # already seated: just stop pushing (no reflex release)
+            elif seated_k is None and law.latched and x >= part.seat_mm * 1e-3:
+                # seated: the script keeps pushing for its reaction time, then stops
+                seated_k = k
+                outcome = "success"
+            elif seated_k is not None and k - seated_k >= k_delay:
+                stop_k = k  # trajectory stops; the impedance keeps its residual push
             elif t - spec.pre_s > t_motion_max:
                 outcome = "premature_halt" if law.n_passed else "no_engagement"
-            if outcome is not None:
+                halt = True
+            if halt:
                 stop_k = k
-                if insert:
-                    # stop where the tool is now (a halted robot holds its pose)
-                    # success: a light 1 mm preload keeps the part seated
-                    pre = 0.001 if outcome == "success" else 0.0
-                    ctl.set_target(d.site_xpos[ctl.site] + u * pre)
-                    k_end = min(n_max, k + int(spec.post_s / TIMESTEP) + 1)
-                else:
-                    k_end = min(n_max, k + int(spec.post_s / TIMESTEP) + 1)
+                if insert:  # a halted robot holds the pose it is in (reflex stop)
+                    ctl.set_target(d.site_xpos[ctl.site].copy())
+            if stop_k is not None:
+                k_end = min(n_max, k + int(spec.post_s / TIMESTEP) + 1)
         elif outcome == "success" and law.broken:
-            outcome = "fracture"  # seated, then the impact/overshoot force cracked it
+            outcome = "fracture"  # seated, then the residual/overshoot force cracked it
         if k + 1 >= k_end:
             break
     n = min(k + 1, n_max)
@@ -236,6 +248,7 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
         "fracture_force_N": float(law.fracture_force),
         "halt_force_N": float(halt_force),
         "stop_time": None if stop_k is None else stop_k * TIMESTEP,
+        "seated_time": None if seated_k is None else seated_k * TIMESTEP,
         "insertion_dir": [ux, uy, uz],
     }
     return RawLog(sens[:n], tau_app[:n], phys[:n], n), facts, w

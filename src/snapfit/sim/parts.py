@@ -176,7 +176,7 @@ class SnapLaw:
         self._kch = p.chamfer_stiffness_N_m
         self._break = p.break_N
         self._k_wall = 1.0e5  # rim/retention stiffness (assumed, plastic on plastic)
-        self._c_wall = 60.0
+        self._c_wall = 400.0  # damping ratio ~0.4 on ~2.5 kg (lossy plastic contact)
 
     @property
     def latched(self) -> bool:

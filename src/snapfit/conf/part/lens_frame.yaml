@@ -7,7 +7,9 @@ mate_mass_kg: 0.025
 latches:
   - {start_mm: 0.3, engage_mm: 1.6, f_peak_N: 11.0, drop_mm: 0.9, shape: 1.5}
 friction: {coulomb_N: 1.0, viscous_Ns_m: 4.0, static_ratio: 1.0}
-end: {type: none, at_mm: 3.6, stiffness_N_m: 6000.0, damping_Ns_m: 15.0}   # soft far rim, assumed
+end: {type: none, at_mm: 3.6, stiffness_N_m: 6000.0, damping_Ns_m: 100.0}   # soft far rim, assumed
+# seat damping: contact damping ratio ~0.4 on the arm's ~2.5 kg effective mass (plastic
+# impacts are lossy; restitution ~0.3), c = 0.8 sqrt(2.5 k); assumed
 seat_mm: 2.9            # nominal rest: lens bevel in the groove
 capture_mm: 1.0
 chamfer_stiffness_N_m: 3000.0
