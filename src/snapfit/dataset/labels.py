@@ -152,8 +152,12 @@ def propose_onsets(
     out = []
     for k in best:
         p = int(peaks[k])
-        onset = p  # walk back to where the transient began (half the threshold)
-        while onset > 0 and score[onset - 1] > threshold / 2:
+        # walk back to where the transient began: the last step still above half the
+        # threshold and a tenth of the peak (a huge snap must not drag the onset back
+        # into the approach's small ripples)
+        floor = max(threshold / 2, 0.1 * float(score[p]))
+        onset = p
+        while onset > 0 and score[onset - 1] > floor:
             onset -= 1
         out.append((float(t[onset]), float(score[p])))
     return sorted(out)
