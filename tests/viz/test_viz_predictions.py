@@ -2,48 +2,45 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 from viz_rrdread import marker_peak_ns, recordings
 
 from snapfit.app import check_overrides
 from snapfit.dataset import Dataset, write_dataset
 from snapfit.errors import SnapfitError
-from snapfit.models import StreamingDetector, load
+from snapfit.loaders import Protocol, SplitSpec, build_windows, split_trials
+from snapfit.models import StreamingDetector, TrainConfig, get, load
 from snapfit.viz.app import main
 from trialgen import channels, fixture_trials
 
 
 @pytest.fixture(scope="module")
 def trained(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
-    """A fixture dataset and a real checkpoint from a one-epoch `snapfit train` run."""
+    """A fixture dataset and a real checkpoint (a small CNN fitted here, saved, reloaded).
+
+    Fitted in-process with the model zoo's own API: a `snapfit train` subprocess costs
+    tens of seconds of interpreter + torch start-up on a busy machine.
+    """
+    torch.set_num_threads(1)
     root = tmp_path_factory.mktemp("viz_pred")
-    ds = root / "ds"
-    write_dataset(ds, fixture_trials(30), channels(), trials_per_file=10)
-    run = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "snapfit.cli",
-            "train",
-            "model=cnn1d",
-            f"dataset={ds}",
-            f"out={root / 'run'}",
-            "train.epochs=1",
-            "train.progress=false",
-            "train.max_windows=300",
-        ],
-        capture_output=True,
-        text=True,
-        env={**os.environ, "OMP_NUM_THREADS": "1"},
+    ds_path = root / "ds"
+    write_dataset(ds_path, fixture_trials(24), channels(), trials_per_file=8)
+    ds = Dataset(ds_path)
+    ch = ds.modality_channels("joint_velocity")
+    proto = Protocol(window=24, pre_s=0.02, transient_s=0.12, pos_stride=2, neg_per_trial=20)
+    ids = split_trials(ds.trials, SplitSpec(name="kfold", k=4, fold=0, val_fraction=0.25))
+    sets = {k: build_windows(ds, ds.trials.loc[v], ch, proto) for k, v in ids.items()}
+    det = get("cnn1d", width=8, head=8)
+    det.fit(
+        sets["train"], sets["val"], TrainConfig(epochs=5, lr=1e-2, patience=100, progress=False)
     )
-    assert run.returncode == 0, run.stderr
-    return ds, root / "run" / "checkpoint"
+    ckpt = root / "checkpoint"
+    det.save(ckpt)
+    return ds_path, ckpt
 
 
 def test_streaming_probability_threshold_and_events(
