@@ -104,3 +104,13 @@ def test_tolerance_fails_without_antialiasing_or_offsets(recording: Path, tmp_pa
     ingest(make_cfg("ingest", f"mcap={recording}", f"out={no_off}"))
     err, *_ = errors(no_off)
     assert err["load_axial"][0] > 3 * MAX_REL  # the 12 ms shifted pulse
+
+
+def test_appending_a_second_recording(recording: Path, tmp_path: Path) -> None:
+    out = tmp_path / "ds"
+    for part in ("usb_c", "marker_cap"):
+        ingest(make_cfg("ingest", f"mcap={recording}", f"out={out}", OFFSETS, f"meta.part={part}"))
+    validate(out)
+    ds = open_dataset(out)
+    assert list(ds.trials.index) == [0, 1] and list(ds.trials["part"]) == ["usb_c", "marker_cap"]
+    assert ds.info["generation"] == 2

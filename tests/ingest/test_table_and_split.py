@@ -106,7 +106,7 @@ def test_split_by_sidecar_table(recording: Path, tmp_path: Path) -> None:
     table = tmp_path / "trials.csv"
     table.write_text("trial,start_s,stop_s,part\n10,0.5,1.5,usb_c\n11,1.6,2.6,lens_frame\n")
     out = tmp_path / "ds"
-    ingest(
+    result = ingest(
         make_cfg(
             "ingest",
             f"mcap={recording}",
@@ -120,5 +120,23 @@ def test_split_by_sidecar_table(recording: Path, tmp_path: Path) -> None:
     assert list(ds.trials.index) == [10, 11]
     assert list(ds.trials["part"]) == ["usb_c", "lens_frame"]
     assert list(ds.trials["n_samples"]) == [101, 101]
+    assert result["dropped_labels"] == 0
     assert len(ds.trials.loc[10, "snap_times"]) == 0  # the snap (tau 2.0037) is in trial 11
     assert ds.trials.loc[11, "snap_times"][0] == pytest.approx(2.0037 - 1.6, abs=1e-6)
+
+
+def test_resample_phase_options() -> None:
+    """Zero-phase keeps a step centred (tiny pre-ringing); causal never acts before it."""
+    from snapfit.dataset.resample import ResampleConfig, resample_column
+
+    t = np.arange(0, 2.0, 0.001)
+    x = (t >= 1.0).astype(float)
+    grid = np.arange(0, 1.99, 0.01)
+    zero = resample_column(t, x, grid, ResampleConfig())
+    causal = resample_column(t, x, grid, ResampleConfig(phase="causal"))
+    before = grid < 0.995
+    assert np.abs(causal[before]).max() < 1e-9  # nothing before the step
+    assert np.abs(zero[grid < 0.97]).max() < 0.02  # pre-ringing stays within 3 samples
+    assert abs(zero[np.searchsorted(grid, 1.0)] - 0.5) < 0.1  # centred on the step
+    half = grid[np.argmax(causal > 0.5)]
+    assert 1.005 < half < 1.05  # the causal filter's group delay

@@ -23,8 +23,9 @@ split:
 resample:
   max_gap_s: 0.05        # longest dropout bridged by interpolation; longer -> null + flagged
   cutoff_hz: 40.0        # anti-alias low-pass for streams faster than 150 Hz (grid Nyquist 50 Hz)
-  order: 8               # Butterworth order (zero-phase, applied forward and backward)
+  order: 8               # Butterworth order (phase=zero applies it forward and backward)
   decimate_above: 1.5    # streams faster than this x 100 Hz are low-passed before sampling
+  phase: zero            # zero (filtfilt: no delay, ~1-2 samples of pre-ringing) | causal (as live)
 
 table:                   # CSV / Parquet column names
   time: t                # seconds, any origin

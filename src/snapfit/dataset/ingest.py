@@ -301,6 +301,7 @@ def ingest(cfg: DictConfig) -> dict[str, Any]:
     offsets = OmegaConf.to_container(cfg.clock_offsets, resolve=True) if cfg.clock_offsets else {}
     trials: list[Trial] = []
     sources: list[dict[str, Any]] = []
+    dropped = 0
     if kind == "mcap":
         mapping = mapping_from_cfg(cfg).with_offsets(offsets)
         channels = mapping.channels()
@@ -310,6 +311,9 @@ def ingest(cfg: DictConfig) -> dict[str, Any]:
             windows = split_windows(rec, cfg.split, path)
             _attach_exported_meta(rec, windows)
             new = recording_trials(rec, windows, channels, defaults, rcfg, labels, next_id)
+            on = rec.label_onsets
+            inside = sum(int(((on >= w.start) & (on <= w.stop)).sum()) for w in windows)
+            dropped += len(on) - inside  # presses between trials: reported, not invented
             trials += new
             next_id = max([next_id, *(t.meta.trial_id + 1 for t in new)])
             sources.append({"file": str(path), "sha256": sha256_file(path), "trials": len(new)})
@@ -346,7 +350,7 @@ def ingest(cfg: DictConfig) -> dict[str, Any]:
     with DatasetWriter(out, channels, provenance=provenance) as w:
         for tr in trials:
             w.add(tr)
-    return {"trials": trials, "out": out}
+    return {"trials": trials, "out": out, "dropped_labels": dropped}
 
 
 def _defaults(cfg: DictConfig, mapping: Mapping | None) -> dict[str, Any]:
@@ -368,6 +372,8 @@ def main(cfg: DictConfig) -> None:
         f"ingested {len(trials)} trial(s), {n} samples at 100 Hz, {snaps} snap label(s) "
         f"-> {result['out']}"
     )
+    if result["dropped_labels"]:
+        print(f"  note: {result['dropped_labels']} snap label(s) fell outside every trial")
     for t in trials:
         ing = t.meta.extra["ingest"]
         gaps = {k: len(v) for k, v in ing["gaps_s"].items()}

@@ -9,7 +9,8 @@ Per stream (and per channel where channels drop out separately):
    multiple of 100 Hz (removing timestamp jitter), a zero-phase Butterworth
    low-pass below the grid's Nyquist frequency (``sosfiltfilt``: offline
    ingest can look ahead, so the filter adds no delay that would shift snap
-   onsets), then the grid points, which lie on the fine grid;
+   onsets; ``phase=causal`` uses the one-pass filter instead), then the grid
+   points, which lie on the fine grid;
 3. a stream at or below the grid rate is linearly interpolated within segments.
 """
 
@@ -29,6 +30,10 @@ class ResampleConfig:
     cutoff_hz: float = 40.0  # anti-alias low-pass corner (grid Nyquist is 50 Hz)
     order: int = 8  # Butterworth order (applied twice by filtfilt)
     decimate_above: float = 1.5  # x grid rate: faster streams are filtered first
+    # zero: sosfiltfilt, no delay but slightly acausal (pre-ringing of ~1-2 grid samples
+    # before a step); causal: sosfilt, what a live 100 Hz pipeline sees, with the
+    # filter's group delay (~20 ms at 40 Hz / order 8) between signals and labels
+    phase: str = "zero"
 
 
 def native_rate(t: np.ndarray) -> float:
@@ -47,6 +52,12 @@ def _segments(t: np.ndarray, max_gap_s: float) -> list[slice]:
 def _lowpass(x: np.ndarray, fs: float, cfg: ResampleConfig) -> np.ndarray:
     sos = signal.butter(cfg.order, cfg.cutoff_hz, fs=fs, output="sos")
     # scipy's default pad length; short segments get what they have
+    if cfg.phase == "causal":
+        # start in the steady state of the first sample, not from zero
+        zi = signal.sosfilt_zi(sos) * x[0]
+        return signal.sosfilt(sos, x, axis=0, zi=zi)[0]
+    if cfg.phase != "zero":
+        raise ValueError(f"resample.phase must be zero or causal, got {cfg.phase!r}")
     padlen = min(3 * (2 * len(sos) + 1), len(x) - 1)
     return signal.sosfiltfilt(sos, x, axis=0, padlen=padlen)
 
