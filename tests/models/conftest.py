@@ -13,7 +13,7 @@ torch.set_num_threads(1)
 
 #: Small widths keep the shared checks fast; the code paths are the full models'.
 SMALL = {
-    "cnn1d": {"width": 8, "head": 8},
+    "cnn1d": {"width": 16, "head": 16},
     "snapnet": {"d_c": 8, "d_h": 8, "d_att": 8, "head": 16},
     "snapnet_no_attention": {"d_c": 8, "d_h": 8, "d_att": 8, "head": 16},
     "snapnet_no_gru": {"d_c": 8, "d_h": 8, "d_att": 8, "head": 16},
@@ -36,5 +36,5 @@ def fixture_ds(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def window_sets(fixture_ds: Path) -> dict:
     ds = open_dataset(fixture_ds)
     ch = ds.modality_channels("joint_velocity")
-    ids = split_trials(ds.trials, SplitSpec(name="kfold", k=4, fold=0))
+    ids = split_trials(ds.trials, SplitSpec(name="kfold", k=4, fold=0, val_fraction=0.25))
     return {k: build_windows(ds, ds.trials.loc[v], ch, PROTO) for k, v in ids.items()}
