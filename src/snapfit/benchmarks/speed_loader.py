@@ -1,0 +1,127 @@
+"""``python -m snapfit.benchmarks.speed loader [--dataset DIR] [--cache-mb 1] [--workers 2]``
+
+Streams one epoch of a dataset's windows through ``DataLoader(num_workers=2)`` and
+prints windows/s, whether every window arrived exactly once, and peak memory of
+each worker next to the dataset's size: the data held by a worker (numpy arrays
+tracked by tracemalloc + Arrow's memory pool) and its RSS growth. Printed, not asserted.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+import tracemalloc  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from snapfit.benchmarks.speed_models import pick_dataset  # noqa: E402
+
+MB = 1 << 20
+
+
+def _rss_kb(field: str) -> int:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith(field + ":"):
+            return int(line.split()[1])
+    return 0
+
+
+def make_probe(base: type):
+    """A WindowDataset that records, in each worker, the peak of what it holds."""
+
+    class Probe(base):
+        def __getitem__(self, i: int):
+            first = not getattr(self, "_probe", None) or self._probe["pid"] != os.getpid()
+            if first:
+                tracemalloc.start()
+            out = super().__getitem__(i)
+            if first:
+                # RSS baseline after the first read: library code and pools are paged in
+                self._probe = {"pid": os.getpid(), "rss0_kb": _rss_kb("VmRSS"), "n": 0}
+            self._probe["n"] += 1
+            if self._probe["n"] % 512 == 1 or self._probe["n"] == self._last:
+                self._dump()
+            return out
+
+        def _dump(self) -> None:
+            import pyarrow as pa
+
+            p = self._probe
+            p.update(
+                heap_peak=tracemalloc.get_traced_memory()[1],
+                arrow_peak=pa.default_memory_pool().max_memory(),
+                hwm_kb=_rss_kb("VmHWM"),
+                cached_bytes=self._cached,
+                reads=self.reads,
+            )
+            Path(self._out, f"worker-{p['pid']}.json").write_text(json.dumps(p))
+
+    return Probe
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m snapfit.benchmarks.speed loader")
+    ap.add_argument("--dataset", default=None)
+    ap.add_argument("--cache-mb", type=float, default=1.0)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--batch", type=int, default=64)
+    ap.add_argument("--channels", default="all", help="a modality name or 'all'")
+    ap.add_argument("--protocol", default="segmented", choices=("segmented", "streaming"))
+    args = ap.parse_args(argv)
+
+    import torch
+    from torch.utils.data import DataLoader
+
+    torch.set_num_threads(1)
+    from snapfit.loaders import Protocol, open
+    from snapfit.loaders.torch_data import WindowDataset
+
+    ds = open(pick_dataset(args.dataset))
+    chans = ds.channel_names if args.channels == "all" else ds.modality_channels(args.channels)
+    n_samples = int(ds.info["counts"]["samples"])
+    mem_bytes = n_samples * (len(chans) * 4)  # float32 samples of the streamed channels
+    disk = sum(f["bytes"] for k, f in ds.info["files"].items() if k.startswith("data/"))
+    Probe = make_probe(WindowDataset)
+    wd = Probe(ds, chans, Protocol(name=args.protocol), cache_bytes=int(args.cache_mb * MB))
+    out = tempfile.mkdtemp(prefix="snapfit-loader-")
+    wd._out = out
+    order = wd.trial_order(shuffle=True, seed=0)
+    per_worker = len(order) // max(args.workers, 1)
+    wd._last = per_worker  # also dump near the end of each worker's share
+    dl = DataLoader(wd, batch_size=args.batch, sampler=order, num_workers=args.workers)
+    print(f"dataset {ds.path}: {len(ds)} trials, {len(chans)} channels")
+    print(
+        f"  size: {mem_bytes / MB:.1f} MB as float32 in memory, "
+        f"{disk / MB:.1f} MB Parquet on disk; cache {args.cache_mb:.1f} MB per worker"
+    )
+    t0 = time.perf_counter()
+    n, pos = 0, 0.0
+    for xb, yb in dl:
+        n += len(xb)
+        pos += float(yb.sum())
+    dt = time.perf_counter() - t0
+    print(
+        f"  one epoch ({args.protocol}): {n} windows [{wd.protocol.window}x{len(chans)}] "
+        f"in {dt:.1f} s = {n / dt:.0f} windows/s with {args.workers} workers; "
+        f"every window once: {n == len(wd) and pos == float(wd.labels.sum())}"
+    )
+    for f in sorted(Path(out).glob("worker-*.json")):
+        p = json.loads(f.read_text())
+        held = (p["heap_peak"] + p["arrow_peak"]) / MB
+        rss = (p["hwm_kb"] - p["rss0_kb"]) / 1024
+        print(
+            f"  worker {p['pid']}: {p['n']} windows, {p['reads']} trial reads; peak data held "
+            f"{held:.1f} MB (numpy {p['heap_peak'] / MB:.1f} + arrow {p['arrow_peak'] / MB:.1f}); "
+            f"RSS growth after its first read {rss:.1f} MB; "
+            f"data held = {100 * held / (mem_bytes / MB):.1f}% of the dataset"
+        )
+    print(f"  load avg {' '.join(f'{x:.2f}' for x in os.getloadavg())}; worker files in {out}")
+
+
+if __name__ == "__main__":
+    main()
