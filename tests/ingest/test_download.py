@@ -15,12 +15,13 @@ from pathlib import Path
 
 import pytest
 import yaml
-from ingest_helpers import snapfit
+from ingest_helpers import make_cfg, snapfit
 
 from snapfit import loaders
 from snapfit.dataset import open_dataset, write_dataset
 from snapfit.errors import SnapfitError
 from snapfit.loaders.download import fetch, load_registry, publish
+from snapfit.loaders.download import main as download_main
 from trialgen import channels, fixture_trials
 
 
@@ -226,7 +227,7 @@ def test_only_https_off_loopback(archive, tmp_path) -> None:
         fetch("tiny", tmp_path / "cache", registry=reg)
 
 
-def test_file_mirror_and_registry_listing(archive, tmp_path, monkeypatch) -> None:
+def test_file_mirror_and_registry_listing(archive, tmp_path, monkeypatch, capsys) -> None:
     body, entry = archive
     f = tmp_path / "mirror" / "tiny-v1.tar.gz"
     f.parent.mkdir()
@@ -235,8 +236,8 @@ def test_file_mirror_and_registry_listing(archive, tmp_path, monkeypatch) -> Non
     assert len(open_dataset(fetch("tiny", tmp_path / "cache", registry=reg))) == 4
     monkeypatch.delenv("SNAPFIT_REGISTRY", raising=False)
     assert load_registry() == {}  # nothing is published: the shipped registry is honest
-    r = snapfit("download")
-    assert r.returncode == 0 and "no datasets are published" in r.stdout
+    download_main(make_cfg("download"))
+    assert "no datasets are published" in capsys.readouterr().out
     r = snapfit("download", "name=paper_fr3")
     assert r.returncode == 2 and "no dataset named 'paper_fr3'" in r.stderr
 

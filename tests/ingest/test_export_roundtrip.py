@@ -49,8 +49,7 @@ def test_cli_roundtrip(source: Path, tmp_path: Path) -> None:
     assert r.returncode == 0, r.stderr
     assert "exported 2 trial(s)" in r.stdout
     back = tmp_path / "back"
-    r = snapfit("ingest", f"mcap={mcap}", f"out={back}", "split.by=topic")
-    assert r.returncode == 0, r.stderr
+    ingest(make_cfg("ingest", f"mcap={mcap}", f"out={back}", "split.by=topic"))
     validate(back)
     assert_same_trials(source, back)
 

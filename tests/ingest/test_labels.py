@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from ingest_helpers import snapfit
+from ingest_helpers import make_cfg, snapfit
 
 from snapfit.dataset import (
     Trial,
@@ -18,7 +18,7 @@ from snapfit.dataset import (
     validate,
     write_dataset,
 )
-from snapfit.dataset.labels import apply_labels, propose, read_label_file
+from snapfit.dataset.labels import apply_labels, apply_main, propose, read_label_file
 from snapfit.errors import SnapfitError
 from trialgen import channels, fixture_trials
 
@@ -144,13 +144,12 @@ def test_bad_label_files(labelled: Path, tmp_path: Path) -> None:
             apply_labels(labelled, read_label_file(f))
 
 
-def test_apply_cli(tmp_path: Path) -> None:
+def test_apply_cli(tmp_path: Path, capsys) -> None:
     ds = tmp_path / "ds"
     write_dataset(ds, fixture_trials(5), channels())  # trial 0 is a jam without labels
     f = tmp_path / "l.csv"
     f.write_text("trial,onset_s,source\n0,0.5,manual\n1,0.6,manual\n")
     r = snapfit("label", "apply", f"dataset={ds}", f"labels={f}")
     assert r.returncode == 2 and "force=true" in r.stderr and len(r.stderr.splitlines()) == 1
-    r = snapfit("label", "apply", f"dataset={ds}", f"labels={f}", "force=true")
-    assert r.returncode == 0, r.stderr
-    assert "relabelled trial(s) [0, 1]" in r.stdout
+    apply_main(make_cfg("label_apply", f"dataset={ds}", f"labels={f}", "force=true"))
+    assert "relabelled trial(s) [0, 1]" in capsys.readouterr().out

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from ingest_helpers import OFFSETS, make_cfg, snapfit
+from ingest_helpers import OFFSETS, make_cfg
 
 from snapfit.dataset import open_dataset, validate, write_dataset
 from snapfit.dataset.export import export_trials
@@ -36,8 +36,7 @@ def test_long_csv_with_trial_column_and_labels(tmp_path: Path) -> None:
     labels = tmp_path / "labels.csv"
     labels.write_text("trial,onset_s,source\n4,1.25,manual\n9,,manual\n")
     out = tmp_path / "ds"
-    r = snapfit("ingest", f"csv={csv}", f"out={out}", f"labels={labels}")
-    assert r.returncode == 0, r.stderr
+    ingest(make_cfg("ingest", f"csv={csv}", f"out={out}", f"labels={labels}"))
     validate(out)
     ds = open_dataset(out)
     assert list(ds.trials.index) == [4, 9]
