@@ -16,11 +16,12 @@ from pathlib import Path
 import pytest
 import yaml
 from ingest_helpers import make_cfg, snapfit
+from omegaconf import OmegaConf
 
 from snapfit import loaders
 from snapfit.dataset import open_dataset, write_dataset
 from snapfit.errors import SnapfitError
-from snapfit.loaders.download import fetch, load_registry, publish
+from snapfit.loaders.download import fetch, load_registry, publish, publish_main
 from snapfit.loaders.download import main as download_main
 from trialgen import channels, fixture_trials
 
@@ -242,10 +243,15 @@ def test_file_mirror_and_registry_listing(archive, tmp_path, monkeypatch, capsys
     assert r.returncode == 2 and "no dataset named 'paper_fr3'" in r.stderr
 
 
-def test_publish_is_reproducible(tmp_path) -> None:
+def test_publish_is_reproducible(tmp_path, capsys) -> None:
     write_dataset(tmp_path / "ds", fixture_trials(2), channels())
     a = publish(tmp_path / "ds", tmp_path / "a", "x")["x"]
-    b = publish(tmp_path / "ds", tmp_path / "b", "x")["x"]
+    cfg = OmegaConf.create(
+        {"dataset": str(tmp_path / "ds"), "out": str(tmp_path / "b"), "name": "x"}
+    )
+    publish_main(cfg)
+    printed = yaml.safe_load(capsys.readouterr().out.split("once uploaded):\n")[1])
+    b = printed["x"]
     assert (
         a["sha256"] == b["sha256"] and a["size"] == (tmp_path / "a" / "x-v1.tar.gz").stat().st_size
     )

@@ -429,3 +429,20 @@ def main(cfg) -> None:
     )
     c = json.loads((path / "meta" / "info.json").read_text())["counts"]
     print(f"{cfg.name}: {path} ({c['trials']} trials, {c['samples']} samples, verified)")
+
+
+def publish_main(cfg) -> None:
+    """``snapfit publish dataset=DIR out=DIR2 name=NAME`` (for the lead to register)."""
+    entry = publish(
+        cfg.dataset,
+        cfg.out,
+        cfg.name,
+        version=str(cfg.get("version", "1")),
+        url_base=cfg.get("url_base") or "https://REPLACE-WITH-WHERE-YOU-UPLOAD",
+        description=cfg.get("description") or "",
+        license=cfg.get("license") or "CC-BY-4.0",
+    )
+    e = entry[cfg.name]
+    print(f"packed {cfg.dataset} -> {Path(cfg.out) / Path(e['urls'][0]).name} ({e['size']} bytes)")
+    print("registry entry (add under `datasets:` once uploaded):")
+    print(yaml.safe_dump(entry, sort_keys=False).rstrip())
