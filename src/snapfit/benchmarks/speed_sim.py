@@ -4,6 +4,9 @@ Prints, in one run: microseconds per bare ``mj_step`` vs per controlled step (im
 controller + snap law + logging, i.e. the data-collection loop), the real-time factor,
 and trials/s of the paper preset on 2 processes (with the machine's load average, since
 the machine may be shared). Numbers are printed, never asserted.
+
+Per-step costs are CPU time of this process (``time.process_time``), min over alternating
+rounds, so that other jobs on a shared machine inflate them as little as possible.
 """
 
 from __future__ import annotations
@@ -24,26 +27,19 @@ def _bare(robot: str, steps: int) -> float:
     d = mujoco.MjData(w.model)
     d.qpos[: w.robot.n_joints] = w.q_ready
     mujoco.mj_forward(w.model, d)
-    t = time.perf_counter()
+    t = time.process_time()
     for _ in range(steps):
         mujoco.mj_step(w.model, d)
-    return (time.perf_counter() - t) / steps * 1e6
+    return (time.process_time() - t) / steps * 1e6
 
 
-def _controlled(robot: str) -> tuple[float, int]:
+def _controlled(robot: str, rep: int) -> tuple[float, int]:
     """us per physics step of a whole simulated trial (controller + law + logging)."""
     from snapfit.sim.collect import TrialSpec, simulate
 
-    simulate(TrialSpec(trial_id=0, robot=robot, speed_mm_s=50.0))  # warm caches
-    best = float("inf")
-    n = 0
-    for rep in range(3):
-        t = time.perf_counter()
-        log, _, _ = simulate(TrialSpec(trial_id=rep, robot=robot, speed_mm_s=50.0))
-        dt = time.perf_counter() - t
-        best = min(best, dt / log.n * 1e6)
-        n = log.n
-    return best, n
+    t = time.process_time()
+    log, _, _ = simulate(TrialSpec(trial_id=rep, robot=robot, speed_mm_s=50.0))
+    return (time.process_time() - t) / log.n * 1e6, log.n
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -54,8 +50,13 @@ def main(argv: list[str] | None = None) -> None:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     for robot in ("fr3", "heal"):
-        bare = min(_bare(robot, args.steps) for _ in range(3))
-        ctl, n = _controlled(robot)
+        _controlled(robot, 0)  # warm the model cache
+        bares, ctls = [], []
+        for rep in range(5):  # alternate, so both see the same machine load
+            bares.append(_bare(robot, args.steps))
+            c, n = _controlled(robot, rep)
+            ctls.append(c)
+        bare, ctl = min(bares), min(ctls)
         print(
             f"{robot}: bare mj_step {bare:6.1f} us | controlled step {ctl:6.1f} us "
             f"(x{ctl / bare:.2f}) | real-time factor {1e3 / ctl:5.1f} "
