@@ -44,7 +44,10 @@ def make_probe(base: type):
                 # RSS baseline after the first read: library code and pools are paged in
                 self._probe = {"pid": os.getpid(), "rss0_kb": _rss_kb("VmRSS"), "n": 0}
             self._probe["n"] += 1
-            if self._probe["n"] % 512 == 1 or self._probe["n"] == self._last:
+            n = self._probe["n"]
+            if n % self._last == 0:  # about the end of an epoch: RSS should stay flat
+                self._probe.setdefault("hwm_per_epoch_kb", []).append(_rss_kb("VmHWM"))
+            if n % 512 == 1 or n % self._last == 0:
                 self._dump()
             return out
 
@@ -72,6 +75,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--batch", type=int, default=64)
     ap.add_argument("--channels", default="all", help="a modality name or 'all'")
     ap.add_argument("--protocol", default="segmented", choices=("segmented", "streaming"))
+    ap.add_argument("--epochs", type=int, default=2, help="epochs (workers persist)")
     args = ap.parse_args(argv)
 
     import torch
@@ -93,23 +97,31 @@ def main(argv: list[str] | None = None) -> None:
     order = wd.trial_order(shuffle=True, seed=0)
     per_worker = len(order) // max(args.workers, 1)
     wd._last = per_worker  # also dump near the end of each worker's share
-    dl = DataLoader(wd, batch_size=args.batch, sampler=order, num_workers=args.workers)
+    dl = DataLoader(
+        wd,
+        batch_size=args.batch,
+        sampler=order,
+        num_workers=args.workers,
+        persistent_workers=args.workers > 0,
+    )
     print(f"dataset {ds.path}: {len(ds)} trials, {len(chans)} channels")
     print(
         f"  size: {mem_bytes / MB:.1f} MB as float32 in memory, "
         f"{disk / MB:.1f} MB Parquet on disk; cache {args.cache_mb:.1f} MB per worker"
     )
-    t0 = time.perf_counter()
-    n, pos = 0, 0.0
-    for xb, yb in dl:
-        n += len(xb)
-        pos += float(yb.sum())
-    dt = time.perf_counter() - t0
-    print(
-        f"  one epoch ({args.protocol}): {n} windows [{wd.protocol.window}x{len(chans)}] "
-        f"in {dt:.1f} s = {n / dt:.0f} windows/s with {args.workers} workers; "
-        f"every window once: {n == len(wd) and pos == float(wd.labels.sum())}"
-    )
+    for epoch in range(args.epochs):
+        t0 = time.perf_counter()
+        n, pos = 0, 0.0
+        for xb, yb in dl:
+            n += len(xb)
+            pos += float(yb.sum())
+        dt = time.perf_counter() - t0
+        print(
+            f"  epoch {epoch + 1} ({args.protocol}): {n} windows "
+            f"[{wd.protocol.window}x{len(chans)}] "
+            f"in {dt:.1f} s = {n / dt:.0f} windows/s with {args.workers} workers; "
+            f"every window once: {n == len(wd) and pos == float(wd.labels.sum())}"
+        )
     for f in sorted(Path(out).glob("worker-*.json")):
         p = json.loads(f.read_text())
         held = (p["heap_peak"] + p["arrow_peak"]) / MB
@@ -119,6 +131,10 @@ def main(argv: list[str] | None = None) -> None:
             f"{held:.1f} MB (numpy {p['heap_peak'] / MB:.1f} + arrow {p['arrow_peak'] / MB:.1f}); "
             f"RSS growth after its first read {rss:.1f} MB; "
             f"data held = {100 * held / (mem_bytes / MB):.1f}% of the dataset"
+        )
+        per_epoch = [(k - p["rss0_kb"]) / 1024 for k in p.get("hwm_per_epoch_kb", [])]
+        print(
+            f"    peak RSS growth at the end of each epoch: {[round(x, 1) for x in per_epoch]} MB"
         )
     print(f"  load avg {' '.join(f'{x:.2f}' for x in os.getloadavg())}; worker files in {out}")
 
