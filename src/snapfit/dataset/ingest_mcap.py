@@ -23,7 +23,7 @@ from mcap_ros2._dynamic import serialize_dynamic
 from mcap_ros2.decoder import DecoderFactory
 
 from snapfit import __version__
-from snapfit.dataset.mapping import Mapping
+from snapfit.dataset.mapping import Mapping, compile_channels
 from snapfit.errors import SnapfitError
 
 _BASE: dict[str, str] = {
@@ -174,9 +174,9 @@ def read_mcap(path: str | Path, mapping: Mapping) -> Recording:
     times: dict[str, list[int]] = {t: [] for t in by_topic}
     rows: dict[str, list[list[float]]] = {t: [] for t in by_topic}
     fns = {
-        t: [(c.expr.compile(), c.scale) for c in spec.channels]
+        t: compile_channels(spec.channels)
         if kind == "stream"
-        else [(spec.expr.compile(), 1.0)]
+        else (lambda fn: lambda msg: [fn(msg)])(spec.expr.compile())
         for t, (kind, spec) in by_topic.items()
     }
     metadata: list[dict[str, str]] = []
@@ -205,7 +205,7 @@ def read_mcap(path: str | Path, mapping: Mapping) -> Recording:
                     stamp = _stamp_ns(msg)
                 else:  # Bool and Float32MultiArray carry no header
                     stamp = message.log_time
-                rows[topic].append([fn(msg) * k for fn, k in fns[topic]])
+                rows[topic].append(fns[topic](msg))
                 times[topic].append(stamp)
             topic = None
             metadata = [dict(m.metadata) for m in reader.iter_metadata() if m.name == TRIAL_META]

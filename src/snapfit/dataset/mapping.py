@@ -125,6 +125,44 @@ class ChannelSpec:
     scale: float = 1.0
 
 
+def compile_channels(
+    specs: tuple[ChannelSpec, ...] | list[ChannelSpec],
+) -> Callable[[Any], list[float]]:
+    """One function message -> [value per channel], fetching each array and each
+    JointState name list once per message rather than once per channel (a 1 kHz
+    JointState has 21 channels: this is most of the extraction time)."""
+    named = [(k, c) for k, c in enumerate(specs) if c.expr.kind == "named"]
+    others = [(k, c.expr.compile(), c.scale) for k, c in enumerate(specs) if c.expr.kind != "named"]
+    fields = sorted({c.expr.path for _, c in named})
+    get_field = {f: _path_getter(f) for f in fields}
+    parents = {f: (f.rsplit(".", 1)[0] + ".name") if "." in f else "name" for f in fields}
+    get_names = {p: _path_getter(p) for p in set(parents.values())}
+    cache: dict[tuple[str, ...], dict[str, int]] = {}
+    n = len(specs)
+
+    def extract(msg: Any) -> list[float]:
+        out = [math.nan] * n
+        if named:
+            index = {}
+            for p, g in get_names.items():
+                names = tuple(g(msg))
+                if names not in cache:
+                    cache[names] = {nm: i for i, nm in enumerate(names)}
+                index[p] = cache[names]
+            arrays = {f: get_field[f](msg) for f in fields}
+            for k, c in named:
+                arr = arrays[c.expr.path]
+                i = index[parents[c.expr.path]].get(c.expr.name, -1)
+                # JointState may leave velocity/effort empty: absent, not zero
+                if 0 <= i < len(arr):
+                    out[k] = _num(arr[i]) * c.scale
+        for k, fn, scale in others:
+            out[k] = fn(msg) * scale
+        return out
+
+    return extract
+
+
 @dataclass(frozen=True)
 class StreamSpec:
     """One topic feeding one or more channels."""
