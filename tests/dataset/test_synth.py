@@ -92,3 +92,13 @@ def test_plots_written(tmp_path):
     for p in (out / "plots").glob("*.png"):
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 10_000
     validate(out)  # extra plots/ dir does not break the dataset
+
+
+def test_annotation_jitter_shifts_labels_like_manual(tmp_path):
+    out = synthesize({**SMALL, "n_trials": 2, "annotation_jitter_ms": 20.0}, tmp_path / "j")
+    ds = open_dataset(out)
+    for tid in ds.trials.trial_id:
+        m = ds.meta(int(tid))
+        exact = m.extra["sim_snap_times"]
+        assert len(m.snap_times) == len(exact) > 0
+        assert all(0 < abs(a - b) < 0.1 for a, b in zip(m.snap_times, exact, strict=True))

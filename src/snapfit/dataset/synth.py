@@ -212,12 +212,14 @@ def synthesize(cfg_or_kwargs: DictConfig | Mapping[str, Any] | None, out: str | 
     trials: list[Trial] = []
     with DatasetWriter(out, channels, provenance=provenance, split_seed=int(opts["seed"])) as w:
         for s in range(n_shards):
-            for trial, audio in _load_shard(work, s):
+            for trial, _ in _load_shard(work, s):
                 w.add(trial)
                 trials.append(trial)
-                if audio:
-                    fs = int(opts["sensor"]["microphone"]["fs"])
-                    _write_audio(out, trial.meta.trial_id, audio, fs)
+    if opts.get("audio"):  # after the commit: waveforms never precede a valid dataset
+        fs = int(opts["sensor"]["microphone"]["fs"])
+        for s in range(n_shards):
+            for trial, audio in _load_shard(work, s):
+                _write_audio(out, trial.meta.trial_id, audio, fs)
     if not opts.get("keep_work"):
         shutil.rmtree(work, ignore_errors=True)
         with contextlib.suppress(OSError):
@@ -232,7 +234,7 @@ def synthesize(cfg_or_kwargs: DictConfig | Mapping[str, Any] | None, out: str | 
 
 def _write_audio(out: Path, tid: int, audio: dict[str, np.ndarray], fs: int) -> None:
     d = out / "audio"
-    d.mkdir(exist_ok=True)
+    d.mkdir(parents=True, exist_ok=True)
     path = d / f"trial-{tid:06d}.npz"
     tmp = temp_sibling(path)
     with open(tmp, "wb") as f:
