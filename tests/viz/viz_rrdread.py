@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,7 +30,10 @@ class Entity:
 
 def recordings(path: str | Path) -> dict[str, dict[str, Entity]]:
     """recording_id -> entity path -> Entity, for every recording store in the file."""
-    reader = RrdReader(path)
+    with warnings.catch_warnings():
+        # files saved by a streaming server have no footer: rerun warns, then scans the file
+        warnings.simplefilter("ignore")
+        reader = RrdReader(path)
     out: dict[str, dict[str, Entity]] = {}
     for store in reader.recordings():
         ents: dict[str, Entity] = defaultdict(Entity)

@@ -28,3 +28,5 @@ episode: null
 out: viz.rrd
 # send to the native rerun viewer (spawned if none runs) instead of writing a file
 spawn: false
+# the viewer's gRPC port for spawn=true (an already running viewer there is reused)
+port: 9876

@@ -78,7 +78,7 @@ def trial_jobs(dataset: Dataset, ids: list[int], detector: Any | None) -> Iterat
 def _emit(cfg: DictConfig, jobs: Iterator[RecordingJob], blueprint: Any, what: str) -> None:
     t0 = time.perf_counter()
     if cfg.spawn:
-        n = spawn(jobs, blueprint)
+        n = spawn(jobs, blueprint, int(cfg.port))
         print(f"sent {n} {what} recording(s) to the rerun viewer")
     else:
         n = write_rrd(jobs, cfg.out, blueprint)

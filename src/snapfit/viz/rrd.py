@@ -120,13 +120,13 @@ def write_rrd(
         shutil.rmtree(tmpdir, ignore_errors=True)
 
 
-def spawn(jobs: Iterable[RecordingJob], blueprint: rrb.Blueprint) -> int:
-    """Send every recording to a (spawned or already running) native viewer."""
+def spawn(jobs: Iterable[RecordingJob], blueprint: rrb.Blueprint, port: int = 9876) -> int:
+    """Send every recording to a (spawned or already running) native viewer on ``port``."""
     n = 0
     for job in jobs:
         rec = new_recording(job)
-        # spawn() starts a viewer only if none listens yet, then connects to it
-        rec.spawn(default_blueprint=blueprint)
+        # spawn() starts a viewer only if nothing listens on the port yet, then connects
+        rec.spawn(port=port, default_blueprint=blueprint)
         rec.send_recording_name(job.name)
         job.log(rec)
         rec.flush()
