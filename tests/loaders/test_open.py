@@ -19,3 +19,9 @@ def test_open_a_missing_directory(tmp_path: Path) -> None:
         open(tmp_path / "nope")
     with pytest.raises(SnapfitError, match="not a snapfit dataset"):
         open(tmp_path)
+
+
+def test_open_an_unregistered_name_names_the_registry() -> None:
+    # a bare name is a registry lookup (snapfit.loaders.download.fetch), not a path
+    with pytest.raises(SnapfitError, match="no dataset named 'no-such-dataset'"):
+        open("no-such-dataset")
