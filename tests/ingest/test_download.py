@@ -255,3 +255,39 @@ def test_publish_is_reproducible(tmp_path, capsys) -> None:
     assert (
         a["sha256"] == b["sha256"] and a["size"] == (tmp_path / "a" / "x-v1.tar.gz").stat().st_size
     )
+
+
+def _zip_of(ds: Path, extra: str | None = None) -> bytes:
+    """A zip of a dataset as a zip tool makes it: the ``meta`` symlink followed."""
+    import zipfile
+
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w") as z:
+        for p in sorted(ds.rglob("*")):
+            rel = p.relative_to(ds)
+            if rel.parts[0].startswith(".meta"):
+                continue
+            if p.is_symlink():  # meta -> .meta-000001: store the directory's files
+                for q in sorted(p.resolve().iterdir()):
+                    z.write(q, f"tiny/{rel}/{q.name}")
+            elif p.is_file():
+                z.write(p, f"tiny/{rel}")
+        if extra:
+            z.writestr(extra, b"x")
+    return out.getvalue()
+
+
+@pytest.mark.parametrize("hostile", [None, "../evil.txt"])
+def test_zip_archives(server, tmp_path, hostile) -> None:
+    write_dataset(tmp_path / "ds", fixture_trials(3), channels())
+    body = _zip_of(tmp_path / "ds", hostile)
+    server.routes["/tiny.zip"] = (body, "ok")
+    entry = {"sha256": hashlib.sha256(body).hexdigest(), "size": len(body), "archive": "zip"}
+    reg = registry(tmp_path, f"{server.url}/tiny.zip", body, entry)
+    cache = tmp_path / "cache"
+    if hostile is None:
+        assert len(open_dataset(fetch("tiny", cache, registry=reg))) == 3
+    else:
+        with pytest.raises(SnapfitError, match="unsafe archive member '../evil.txt'"):
+            fetch("tiny", cache, registry=reg)
+        assert accepted(cache) == []
