@@ -8,6 +8,8 @@ split into reading + columnar logging and rerun's merge of the per-trial stores.
 from __future__ import annotations
 
 import argparse
+import os
+import resource
 import sys
 import tempfile
 import time
@@ -19,6 +21,14 @@ from snapfit.viz.blueprint import trial_blueprint
 from snapfit.viz.rrd import write_rrd
 
 PAPER_DATASET = "/tmp/snapfit-paper"
+
+
+def _cpu_s() -> float:
+    me, kids = (
+        resource.getrusage(resource.RUSAGE_SELF),
+        resource.getrusage(resource.RUSAGE_CHILDREN),
+    )
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -39,9 +49,9 @@ def main(argv: list[str] | None = None) -> None:
     with tempfile.TemporaryDirectory(prefix="speed_viz_") as tmp:
         out = Path(tmp) / "all.rrd"
         timings: dict[str, float] = {}
-        t0 = time.perf_counter()
+        cpu0, t0 = _cpu_s(), time.perf_counter()
         n = write_rrd(trial_jobs(ds, ids, None), out, trial_blueprint(ds.channels), timings)
-        total = time.perf_counter() - t0
+        total, cpu = time.perf_counter() - t0, _cpu_s() - cpu0
         size_mb = out.stat().st_size / 1e6
     print(
         f"viz: logged {n} trials ({samples} samples x {len(ds.channels)} channels) of "
@@ -49,6 +59,12 @@ def main(argv: list[str] | None = None) -> None:
         f"(read+log {timings['log_s']:.2f} s, rerun merge {timings['merge_s']:.2f} s; "
         f"{n / total:.0f} trials/s, {samples * len(ds.channels) / total / 1e6:.2f} M values/s, "
         f"{size_mb:.1f} MB)"
+    )
+    # wall time depends on what else runs; CPU time (ours + rerun's threads + the merge
+    # subprocess) does not, so print both and the load they ran under
+    print(
+        f"viz: CPU {cpu:.2f} s for {n} trials; load average {os.getloadavg()[0]:.1f} "
+        f"on {os.cpu_count()} cores"
     )
 
 
