@@ -25,7 +25,8 @@ def test_preset_runs_every_table_as_a_multirun_and_reuses_cells(snapfit, tmp_pat
     )
     assert r.returncode == 0, r.stderr[-2000:]
     for table in ("methods", "ablation"):  # the exact command of each sweep is printed
-        assert f"snapfit bench -m table={table} hydra.sweep.dir={out / table} " in r.stdout
+        sweep = f"dataset={mixed_dataset} hydra.sweep.dir={out / table} "
+        assert f"snapfit bench -m table={table} {sweep}" in r.stdout
         assert (out / table / "multirun.yaml").is_file()  # a real hydra multirun
         assert (out / table / "tables" / f"{table}.md").is_file()  # its callback ran
     assert re.search(r"bench: 2 tables, 2 jobs \(2 ok\) in [0-9.]+ s wall", r.stdout), r.stdout

@@ -114,7 +114,7 @@ def run_job(cfg: DictConfig) -> dict[str, Any]:
     }
     write_record(job_dir, record)
     try:
-        dataset = ensure_dataset(cfg)
+        dataset = ensure_dataset(cfg, Path(hc.sweep.dir))
         record["dataset"] = dataset_fingerprint(dataset)
         jcfg = job_config(cfg, dataset)
         record["config"] = jcfg
@@ -177,7 +177,15 @@ def _remember(cfg: DictConfig, key: str, metrics: dict[str, Any], job_dir: Path)
 
 
 # -- a preset: every table, each as its own multirun --------------------------------------------
-_NOT_PASSED = {"table", "out", "tables"}
+_NOT_PASSED = {"table", "out", "tables", "dataset", "robots"}
+
+
+def table_robots(table: str) -> list[str] | None:
+    """The ``robots`` a table's config asks of the synthetic dataset (None: the default)."""
+    node = OmegaConf.create(
+        resources.files("snapfit.conf").joinpath(f"table/{table}.yaml").read_text()
+    )
+    return list(node["robots"]) if "robots" in node else None
 
 
 def _value(path: Path) -> str:
@@ -188,12 +196,15 @@ def _value(path: Path) -> str:
     return "'" + text.replace("\\", "\\\\").replace("'", "\\'") + "'"
 
 
-def table_command(table: str, out: Path, code: str, passthrough: list[str]) -> list[str]:
+def table_command(
+    table: str, out: Path, dataset: Path, code: str, passthrough: list[str]
+) -> list[str]:
     """The `snapfit bench -m ...` arguments of one table's sweep (printed, then run)."""
     return [
         "bench",
         "-m",
         f"table={table}",
+        f"dataset={_value(dataset)}",
         f"hydra.sweep.dir={_value(out / table)}",
         f"bench.reuse={_value(out / '.reuse')}",
         f"+bench.code={code}",
@@ -218,10 +229,17 @@ def run_preset(cfg: DictConfig) -> dict[str, Any]:
     t0 = time.perf_counter()
     load0 = os.getloadavg()[0]
     code = source_digest()
+    datasets: dict[str, Path] = {}  # one dataset per robot mix, resolved once for all tables
+    for table in tables:
+        robots = table_robots(table) or list(cfg.robots)
+        key = ",".join(robots)
+        if key not in datasets:
+            datasets[key] = ensure_dataset(OmegaConf.merge(cfg, {"robots": robots}))
     env = dict(os.environ, OMP_NUM_THREADS=str(cfg.bench.threads_per_job))
     crashed = []
     for table in tables:
-        args = table_command(table, out, code, passthrough)
+        dataset = datasets[",".join(table_robots(table) or list(cfg.robots))]
+        args = table_command(table, out, dataset, code, passthrough)
         print(f"bench: [{table}] snapfit {' '.join(shlex.quote(a) for a in args)}", flush=True)
         rc = subprocess.call([sys.executable, "-m", "snapfit.cli", *args], env=env)
         if rc != 0:

@@ -22,16 +22,20 @@ class AggregateCallback(Callback):
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
         # Synthesise the preset's dataset once here, not in every job (the jobs
         # would wait on the same lock, but a cluster job should not synthesise).
-        from snapfit.benchmarks.datasets import ensure_dataset
+        from snapfit.benchmarks.datasets import ensure_dataset, pin_dataset
 
         swept = list(config.hydra.overrides.task) + list(config.hydra.sweeper.get("params") or {})
         if any(o.split("=", 1)[0].lstrip("+~") == "dataset" for o in swept):
             return  # each job names its own dataset
         try:
-            ensure_dataset(config)
+            path = ensure_dataset(config)
         except SnapfitError as e:
             # the jobs record the same error as failed rows; the sweep still runs
             print(f"bench: {e}", flush=True)
+            return
+        # every job of this sweep reads the dataset from here instead of resolving it
+        # again (the cache key covers the simulator's source, which may change mid-sweep)
+        pin_dataset(Path(config.hydra.sweep.dir), path)
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         from snapfit.benchmarks.aggregate import aggregate

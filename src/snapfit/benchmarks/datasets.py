@@ -31,6 +31,7 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 
 import snapfit
+from snapfit.dataset.atomic import write_json_atomic
 from snapfit.dataset.reader import Dataset
 from snapfit.dataset.schema import Trial
 from snapfit.dataset.store import DatasetWriter
@@ -95,10 +96,26 @@ def _digest(obj: Any) -> str:
     return hashlib.sha256(payload.encode()).hexdigest()[:16]
 
 
-def ensure_dataset(cfg: DictConfig) -> Path:
-    """The dataset directory for this benchmark, synthesising the preset's if needed."""
+PIN_NAME = "dataset.json"
+
+
+def pin_dataset(sweep_dir: Path, path: Path) -> None:
+    """Record the synthetic dataset a sweep resolved once, for its jobs to use."""
+    sweep_dir.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(sweep_dir / PIN_NAME, {"path": str(path)})
+
+
+def ensure_dataset(cfg: DictConfig, sweep_dir: Path | None = None) -> Path:
+    """The dataset directory for this benchmark, synthesising the preset's if needed.
+
+    A job passes its ``sweep_dir``: if the sweep's callback pinned a dataset there,
+    that one is used, so all jobs of a sweep see the same data.
+    """
     if cfg.get("dataset"):
         return _given(str(cfg.dataset))
+    pin = None if sweep_dir is None else Path(sweep_dir) / PIN_NAME
+    if pin is not None and pin.is_file():
+        return _given(json.loads(pin.read_text())["path"])
     runs = synth_runs(cfg)
     root = cache_root() / "datasets"
     parts = [_once(root / f"synth-{_digest(r)}", lambda out, r=r: _synth(r, out)) for r in runs]

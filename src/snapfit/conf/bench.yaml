@@ -13,6 +13,9 @@ defaults:
   - split: random
   - preset: quick
   - table: null
+  # local parallelism: joblib's default n_jobs=-1 is one job per core (and
+  # bench.threads_per_job torch threads each); hydra.launcher.n_jobs=N to change it,
+  # hydra/launcher=submitit_slurm for a cluster
   - override hydra/launcher: joblib
 
 # a snapfit dataset directory or registered name; null = the preset's synthetic
@@ -38,8 +41,6 @@ event: {}
 hydra:
   sweep:
     dir: multirun/bench/${now:%Y-%m-%d_%H-%M-%S}
-  launcher:
-    n_jobs: ${bench.n_jobs}
   callbacks:
     aggregate:
       _target_: snapfit.benchmarks.callback.AggregateCallback

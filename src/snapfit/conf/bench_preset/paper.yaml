@@ -2,8 +2,7 @@
 # `bench` by preset=paper). The paper trains 500 epochs and says SnapNet converges by ~30:
 # early stopping on validation F1 ends runs long before 500.
 tables: [sensor_modalities, methods, ablation, streaming_gap, detection_fr3, detection_heal, learning_curve]
-n_jobs: 2            # hydra joblib workers
-threads_per_job: 1   # torch threads per job (n_jobs x threads <= cores)
+threads_per_job: 1   # torch threads per job (joblib runs one job per core)
 epochs: 40           # max epochs per job (early stopping on validation F1)
 patience: 8
 curve_epochs: 30     # learning-curve epochs per fold (no early stopping)

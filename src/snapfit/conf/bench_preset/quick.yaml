@@ -1,12 +1,11 @@
 # Every table on the quick synthetic dataset with few epochs: the demo, < 3 min on 2 cores
 # (placed at key `bench` by preset=quick).
 tables: [sensor_modalities, methods, ablation, streaming_gap, detection_fr3, detection_heal, learning_curve]
-n_jobs: 2            # hydra joblib workers
-threads_per_job: 1   # torch threads per job (n_jobs x threads <= cores)
-epochs: 6           # max epochs per job (early stopping on validation F1)
-patience: 3
-curve_epochs: 6     # learning-curve epochs per fold (no early stopping)
-max_windows: 3000      # cap on training windows per job (positives kept, negatives thinned)
+threads_per_job: 1   # torch threads per job (joblib runs one job per core)
+epochs: 3           # max epochs per job (early stopping on validation F1)
+patience: 2
+curve_epochs: 3     # learning-curve epochs per fold (no early stopping)
+max_windows: 1500      # cap on training windows per job (positives kept, negatives thinned)
 reuse: null          # dir of finished cells to reuse across tables (bench preset sets it)
 heal:                # Heal-like trials for the cross-robot table (synthetic dataset only)
   n_trials: 25       # paper's Heal table: 15 trials for each of its 5 parts

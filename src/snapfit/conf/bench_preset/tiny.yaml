@@ -1,7 +1,6 @@
 # Benchmark scale for tests: one table, one epoch (placed at key `bench` by preset=tiny).
 tables: [methods]
-n_jobs: 2            # hydra joblib workers
-threads_per_job: 1   # torch threads per job (n_jobs x threads <= cores)
+threads_per_job: 1   # torch threads per job (joblib runs one job per core)
 epochs: 1           # max epochs per job (early stopping on validation F1)
 patience: 1
 curve_epochs: 2     # learning-curve epochs per fold (no early stopping)
