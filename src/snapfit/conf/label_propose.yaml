@@ -8,3 +8,4 @@ modality: joint_velocity # the paper's SnapNet modality: snaps show as joint-vel
 threshold: 8.0           # robust z-score of the sample-to-sample change that counts as a transient
 min_separation_s: 0.5    # two proposals in one trial are at least this far apart
 max_per_trial: 1         # most parts latch once; raise for multi-latch parts
+alternatives: 2          # weaker candidates listed per row (column `alternatives`) to pick from

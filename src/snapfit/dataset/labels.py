@@ -148,7 +148,7 @@ def propose_onsets(
         return []
     distance = max(1, int(round(min_separation_s * SAMPLE_RATE_HZ)))
     peaks, props = find_peaks(score, height=threshold, distance=distance)
-    best = np.argsort(-props["peak_heights"])[:max_per_trial]
+    best = np.argsort(-props["peak_heights"], kind="stable")[:max_per_trial]
     out = []
     for k in best:
         p = int(peaks[k])
@@ -160,7 +160,7 @@ def propose_onsets(
         while onset > 0 and score[onset - 1] > floor:
             onset -= 1
         out.append((float(t[onset]), float(score[p])))
-    return sorted(out)
+    return out  # strongest first
 
 
 def propose(
@@ -169,24 +169,30 @@ def propose(
     threshold: float,
     min_separation_s: float,
     max_per_trial: int,
+    alternatives: int = 2,
 ) -> pd.DataFrame:
+    """One row per proposed onset (the strongest transients); weaker candidates are
+    listed in ``alternatives`` ("time:score ...") for the person who checks the row."""
     rows = []
     for tid in ds.trials.index:
         t, x, _ = ds.read_arrays(int(tid), modality)
         current = ds.trials.loc[tid]
-        for onset, score in propose_onsets(t, x, threshold, min_separation_s, max_per_trial):
+        found = propose_onsets(t, x, threshold, min_separation_s, max_per_trial + alternatives)
+        picked, rest = sorted(found[:max_per_trial]), found[max_per_trial:]
+        for onset, score in picked:
             rows.append(
                 {
                     "trial": int(tid),
                     "onset_s": round(onset, 3),
                     "source": "proposed",
                     "score": round(score, 2),
+                    "alternatives": " ".join(f"{a:.3f}:{b:.0f}" for a, b in rest),
                     "current_onsets": " ".join(f"{v:.3f}" for v in current["snap_times"]),
                     "current_source": current["annotation_source"],
                 }
             )
-    cols = ["trial", "onset_s", "source", "score", "current_onsets", "current_source"]
-    return pd.DataFrame(rows, columns=cols)
+    cols = ["trial", "onset_s", "source", "score", "alternatives", "current_onsets"]
+    return pd.DataFrame(rows, columns=[*cols, "current_source"])
 
 
 def propose_main(cfg: DictConfig) -> None:
@@ -196,7 +202,12 @@ def propose_main(cfg: DictConfig) -> None:
     except ValueError as e:
         raise SnapfitError(str(e), ds.path) from None
     df = propose(
-        ds, cfg.modality, float(cfg.threshold), float(cfg.min_separation_s), int(cfg.max_per_trial)
+        ds,
+        cfg.modality,
+        float(cfg.threshold),
+        float(cfg.min_separation_s),
+        int(cfg.max_per_trial),
+        int(cfg.alternatives),
     )
     out = Path(cfg.out) if cfg.out else ds.path.parent / f"{ds.path.name}-labels-proposed.csv"
     tmp = temp_sibling(out)
