@@ -8,8 +8,8 @@ discrete high-pass), share of spectral energy above a quarter of the sample
 rate, skewness, excess kurtosis, last-minus-first, and where in the window the
 largest |difference| occurs (0..1). Features are standardised on the training
 windows, then ``sklearn.svm.SVC(kernel="rbf", gamma="scale",
-class_weight="balanced")`` is fitted on at most ``max_train`` windows (all
-positives kept, negatives subsampled: SVC training is quadratic in N).
+class_weight="balanced")`` is fitted on at most ``max_train`` training windows
+(a seeded sample in the classes' proportions: SVC training is quadratic in N).
 
 The probability is ``sigmoid(decision_function)``; the threshold is calibrated on
 validation like every other model. The checkpoint stores the support vectors,
@@ -26,7 +26,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from snapfit.errors import SnapfitError
-from snapfit.loaders.windows import WindowSet, thin_negatives
+from snapfit.loaders.windows import WindowSet
 from snapfit.models.base import Detector, TrainConfig
 
 N_FEATURES = 14
@@ -66,9 +66,22 @@ def window_features(z: np.ndarray) -> np.ndarray:
     return np.stack(feats, axis=2).reshape(N, C * N_FEATURES)
 
 
+def stratified_subset(labels: np.ndarray, max_n: int, seed: int) -> np.ndarray:
+    """At most ``max_n`` indices, drawn per class in the classes' proportions (seeded)."""
+    if len(labels) <= max_n:
+        return np.arange(len(labels))
+    rng = np.random.default_rng([seed, 5])
+    keep = []
+    for c in (0, 1):
+        idx = np.flatnonzero(labels == c)
+        n = max(int(round(max_n * len(idx) / len(labels))), 1)
+        keep.append(rng.choice(idx, min(n, len(idx)), replace=False))
+    return np.sort(np.concatenate(keep))
+
+
 class SVMDetector(Detector):
     name: ClassVar[str] = "svm"
-    defaults: ClassVar[dict[str, Any]] = {"C": 1.0, "gamma": "scale", "max_train": 4000}
+    defaults: ClassVar[dict[str, Any]] = {"C": 1.0, "gamma": "scale", "max_train": 6000}
 
     def _fit_normed(
         self, train: WindowSet, val: WindowSet, cfg: TrainConfig, test: WindowSet | None
@@ -78,7 +91,7 @@ class SVMDetector(Detector):
         from sklearn.svm import SVC
 
         t0 = time.perf_counter()
-        keep = thin_negatives(train.labels, int(self.hparams["max_train"]), cfg.seed)
+        keep = stratified_subset(train.labels, int(self.hparams["max_train"]), cfg.seed)
         f = window_features(train.batch(keep))
         y = train.labels[keep]
         self.f_mean = f.mean(0)

@@ -2,4 +2,4 @@
 name: svm
 C: 1.0
 gamma: scale
-max_train: 4000   # SVC is quadratic in N: positives kept, negatives subsampled
+max_train: 6000   # SVC is quadratic in N: a seeded sample in the classes' proportions
