@@ -13,7 +13,10 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import socket
+import subprocess
+import tempfile
 import time
 from pathlib import Path
 
@@ -46,9 +49,9 @@ def render(
     os.environ.setdefault("RERUN_ANALYTICS", "0")
     exe = str(Path(rerun_cli.__file__).parent / "rerun")
     # window size is a CLI flag only, so start the headless viewer ourselves, then attach
-    import subprocess
-
     port = free_port()
+    # the viewer keeps a scratch dir under TMPDIR: give it a private one, removed afterwards
+    scratch = tempfile.mkdtemp(prefix="snapfit-screenshot-")
     proc = subprocess.Popen(
         [
             exe,
@@ -63,6 +66,7 @@ def render(
         ],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
+        env={**os.environ, "TMPDIR": scratch},
     )
     try:
         client = _connect(ViewerClient, port, proc)
@@ -86,6 +90,8 @@ def render(
             proc.wait(timeout=10)
         except subprocess.TimeoutExpired:
             proc.kill()
+            proc.wait()
+        shutil.rmtree(scratch, ignore_errors=True)
 
 
 def _connect(viewer_client: type, port: int, proc) -> object:
