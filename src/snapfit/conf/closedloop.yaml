@@ -1,4 +1,5 @@
 # snapfit closedloop [controller=position|impedance|vic] [detector=oracle|none|checkpoint|snapnet|...]
+#                    [part=lens_frame|usb_c|...] [trials=15] [misalignment_mm=0.8] [vic.schedule=printed]
 # Bimanual pick / transport / insert (paper: "Experimental Setup"); `-m` sweeps end with one
 # table for the whole sweep (multirun/closedloop/<date>/table.md|csv, contact_force.png).
 defaults:
@@ -6,8 +7,8 @@ defaults:
   - _self_
   - controller: vic
   - detector: oracle
+  - part: lens_frame      # any conf/part/<name> (the sim's catalog; its name field is used)
 
-part: lens_frame          # any conf/part/<name>
 trials: 15                # the paper's ablation uses 15 per scheme
 seed: 0                   # trial k uses rng([seed, k]): same config + seed -> same episode
 workers: 1                # processes over trials (joblib); results do not depend on it

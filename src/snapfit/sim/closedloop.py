@@ -34,6 +34,7 @@ import io
 import json
 import os
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -108,7 +109,7 @@ def trial_cfg(cfg: DictConfig) -> TrialCfg:
         raise SnapfitError(f"detector must be one of {DETECTORS} (or a checkpoint preset)")
     try:
         return TrialCfg(
-            part=str(c["part"]),
+            part=str(c["part"]["name"] if isinstance(c["part"], dict) else c["part"]),
             controller=ControllerCfg(
                 str(ctl["name"]), float(ctl["k_trans"]), float(ctl["k_rot"]), float(ctl["d_rot"])
             ),
@@ -136,7 +137,7 @@ def trial_cfg(cfg: DictConfig) -> TrialCfg:
 
 # -- detectors -------------------------------------------------------------------------------
 def checkpoint_dir(path: str | None) -> Path:
-    if not path:
+    if not path or path == "???":
         raise SnapfitError("detector=checkpoint needs detector.path=DIR (a model checkpoint)")
     p = Path(path)
     if (p / "checkpoint" / "config.json").is_file():  # a `snapfit train out=DIR` directory
@@ -218,7 +219,7 @@ class TrialResult:
     aligned_force: np.ndarray  # contact force on a fixed grid around the snap onset
 
 
-ALIGN_T = np.arange(-1.0, 1.5, 0.01)  # s around the snap-through, for the force figure
+ALIGN_T = np.arange(-20.0, 25.0, 0.02)  # s around the snap-through, for the force figure
 
 
 def run_trial(c: TrialCfg, trial: int) -> TrialResult:
@@ -251,7 +252,21 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     R = np.empty(9)
 
     log: dict[str, list] = {
-        k: [] for k in ("t", "pos", "quat", "force", "K", "z", "err", "p", "phase", "depth", "gate")
+        k: []
+        for k in (
+            "t",
+            "pos",
+            "quat",
+            "force",
+            "K",
+            "z",
+            "err",
+            "p",
+            "phase",
+            "depth",
+            "gate",
+            "xref",
+        )
     }
     detections: list[float] = []
     det_lat: list[float] = []
@@ -328,6 +343,7 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
         log["phase"].append(cmd.phase)
         log["depth"].append(w.iface.depth if w.contact_on else np.nan)
         log["gate"].append(gate)
+        log["xref"].append(float(x_ref[INSERT] @ w.u))
         if w.t >= t_end - 1e-9:
             break
     wall = time.perf_counter() - wall0
@@ -353,11 +369,12 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
             false_trig += 1
     t_arr = np.asarray(log["t"])
     force = np.asarray(log["force"])
-    aligned = (
-        np.interp(ALIGN_T + onset, t_arr, force, left=np.nan, right=np.nan)
-        if onset is not None
-        else np.full(ALIGN_T.shape, np.nan)
-    )
+    # on the figure's grid, aligned at the snap-through (at the episode's end without one)
+    t_ref = onset if onset is not None else float(t_arr[-1])
+    in3 = np.where(np.asarray(log["phase"]) >= 3, force, np.nan)
+    aligned = np.interp(ALIGN_T + t_ref, t_arr, in3, left=np.nan, right=np.nan)
+    pre = force[t_arr <= onset] if onset is not None else force
+    post = force[t_arr > onset] if onset is not None else force[:0]
     sim_s = float(w.t)
     lat = np.asarray(det_lat) if det_lat else np.zeros(1)
     metrics: dict[str, Any] = {
@@ -371,6 +388,9 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
         "outcome": outcome,
         "success": outcome == "success",
         "F_max_N": float(law.f_max),
+        # the 100 Hz log's block maxima before / after the snap-through: which one sets F_max
+        "F_pre_snap_N": float(pre.max()) if pre.size else 0.0,
+        "F_post_snap_N": float(post.max()) if post.size else None,
         "snap_s": onset,
         "onset_label_s": law.onsets[0] if law.onsets else None,
         "detected": latency is not None,
@@ -388,11 +408,11 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     }
     z = np.asarray(log["z"])
     err = np.asarray(log["err"])
-    seg = [np.linalg.norm(np.diff(k, axis=0), axis=1) for k in kf]
+    # normalised error: E_i over the longest segment of the current phase (arm 1's hold
+    # segment in phase 3 has zero length; its E_1 is how far the mate is pushed off p^(4))
+    seg = np.stack([np.linalg.norm(np.diff(k, axis=0), axis=1) for k in kf])  # [arm, 3]
     phase = np.asarray(log["phase"])
-    seg_len = np.stack(
-        [np.where(phase <= 3, s[np.clip(phase, 1, 3) - 1], s[2]) for s in seg], axis=1
-    )
+    seg_len = seg.max(axis=0)[np.clip(phase, 1, 3) - 1]
     ep = Episode(
         t=t_arr,
         body_names=[w.model.body(b).name for b in bodies],
@@ -414,11 +434,13 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
             "p": np.asarray(log["p"], float),
             "err_1": err[:, 0],
             "err_2": err[:, 1],
-            "err_norm_1": err[:, 0] / np.maximum(seg_len[:, 0], 1e-9),
-            "err_norm_2": err[:, 1] / np.maximum(seg_len[:, 1], 1e-9),
+            "err_norm_1": err[:, 0] / seg_len,
+            "err_norm_2": err[:, 1] / seg_len,
             "phase": phase.astype(float),
             "depth_mm": np.asarray(log["depth"]) * 1e3,
             "gate": np.asarray(log["gate"], float),
+            # arm 2's impedance reference along the insertion axis (frozen when it stops)
+            "xref_insert_mm": np.asarray(log["xref"]) * 1e3,
         },
     )
     return TrialResult(metrics, ep, aligned)
@@ -436,6 +458,8 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     n = len(rows)
     ok = sum(r["success"] for r in rows)
     f = _ms([r["F_max_N"] for r in rows])
+    f_pre = _ms([r["F_pre_snap_N"] for r in rows])
+    f_post = _ms([r["F_post_snap_N"] for r in rows])
     lat = _ms([r["latency_ms"] for r in rows])
     sync = _ms([r["eps_sync_mm"] for r in rows])
     dec = _ms([r["eps_dec_mm"] for r in rows])
@@ -455,6 +479,8 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "outcomes": outcomes,
         "F_max_mean_N": f[0],
         "F_max_std_N": f[1],
+        "F_pre_snap_mean_N": f_pre[0],
+        "F_post_snap_mean_N": f_post[0],
         "detected": sum(r["detected"] for r in rows),
         "latency_mean_ms": lat[0],
         "latency_std_ms": lat[1],
@@ -478,6 +504,7 @@ TABLE_COLS = (
     "paper success",
     "F_max (N)",
     "paper F_max (N)",
+    "F pre/post snap (N)",
     "outcomes",
     "detected",
     "latency (ms)",
@@ -509,6 +536,8 @@ def table_rows(summaries: list[dict[str, Any]]) -> list[dict[str, str]]:
                 "paper success": paper[0],
                 "F_max (N)": _pm(s["F_max_mean_N"], s["F_max_std_N"]),
                 "paper F_max (N)": paper[1],
+                "F pre/post snap (N)": f"{s['F_pre_snap_mean_N']:.1f} / "
+                f"{s['F_post_snap_mean_N']:.1f}",
                 "outcomes": " ".join(f"{k}:{v}" for k, v in sorted(s["outcomes"].items())),
                 "detected": f"{s['detected']}/{n}",
                 "latency (ms)": _pm(s["latency_mean_ms"], s["latency_std_ms"], ".0f"),
@@ -540,11 +569,12 @@ def write_table(out: Path, summaries: list[dict[str, Any]]) -> Path:
     md += "".join("| " + " | ".join(r[c] for c in TABLE_COLS) + " |\n" for r in rows)
     # F_max change relative to fixed impedance with the same part (the paper's ~30% claim)
     base = [s for s in summaries if s["controller"] == "impedance"]
-    if base:
-        b = base[0]["F_max_mean_N"]
+    b = base[0]["F_max_mean_N"] if base else float("nan")
+    if np.isfinite(b) and b > 0:
         lines = [
-            f"- {s['controller']}/{s['detector']}: F_max {100 * (s['F_max_mean_N'] / b - 1):+.0f}%"
-            " vs fixed impedance"
+            f"- {s['controller']}/{s['detector']}"
+            + (f" ({s['vic_schedule']})" if s["controller"] == "vic" else "")
+            + f": F_max {100 * (s['F_max_mean_N'] / b - 1):+.0f}% vs fixed impedance"
             for s in summaries
             if s["controller"] != "impedance" and np.isfinite(s["F_max_mean_N"])
         ]
@@ -583,13 +613,20 @@ def plot_forces(path: Path, groups: list[tuple[str, np.ndarray, float]]) -> None
     )
     for ax, (title, traces, brk) in zip(axes[0], groups, strict=True):
         for tr in traces:
-            ax.plot(ALIGN_T * 1e3, tr, lw=0.8, alpha=0.6)
-        if len(traces):
-            ax.plot(ALIGN_T * 1e3, np.nanmean(traces, axis=0), "k", lw=2, label="mean")
+            ax.plot(ALIGN_T, tr, lw=0.8, alpha=0.6)
+        if len(traces) and np.isfinite(traces).any():
+            with warnings.catch_warnings():  # all-NaN columns: no trial there
+                warnings.simplefilter("ignore")
+                mean = np.nanmean(traces, axis=0)
+            ax.plot(ALIGN_T, mean, "k", lw=1.5, label="mean")
         ax.axhline(brk, color="r", ls="--", lw=1, label="break force")
         ax.axvline(0, color="k", ls=":", lw=0.8)
         ax.set_title(title, fontsize=9)
-        ax.set_xlabel("time from snap onset (ms)")
+        ax.set_xlabel("time from snap-through (s), insertion phase")
+        ok = np.isfinite(traces)
+        if ok.any():
+            cols = np.flatnonzero(ok.any(axis=0))
+            ax.set_xlim(ALIGN_T[cols[0]], ALIGN_T[cols[-1]])
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("contact force (N)")
     axes[0][0].legend(fontsize=8)
@@ -609,12 +646,11 @@ def plot_ds(path: Path, ep: Episode) -> None:
             sel = ph == k
             if sel.any():
                 ax.axvspan(t[sel][0], t[sel][-1], color=str(g), zorder=0)
-    for i, (name, col) in enumerate(
-        (("FR3-like (holds)", "tab:red"), ("Heal-like (inserts)", "tab:blue"))
-    ):
-        a1.plot(t, ep.series[f"err_norm_{i + 1}"], color=col, label=name)
-        a2.plot(t, ep.phases[:, i], color=col, label=name)
-    a1.set_ylabel("normalised error E_i / segment")
+    arms = (("FR3-like (holds)", "tab:red", "-"), ("Heal-like (inserts)", "tab:blue", "--"))
+    for i, (name, col, ls) in enumerate(arms):
+        a1.plot(t, ep.series[f"err_norm_{i + 1}"], color=col, ls=ls, label=name)
+        a2.plot(t, ep.phases[:, i], color=col, ls=ls, label=name)
+    a1.set_ylabel("normalised error E_i / L")
     a2.set_ylabel("phase z_i")
     a2.set_xlabel("time (s); shaded: phase 1 / 2 / 3")
     a1.legend(fontsize=8)
@@ -691,9 +727,24 @@ def _json_default(x: Any) -> Any:
 
 
 def _cfg_doc(c: TrialCfg) -> dict[str, Any]:
+    """The resolved trial config plus what it ran against (part constants, code version):
+    the sim's catalog evolves, so a table says which physics produced it."""
+    import subprocess
     from dataclasses import asdict
 
-    return asdict(c)
+    import snapfit
+
+    try:
+        sha = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"],
+            cwd=Path(snapfit.__file__).parent,
+            capture_output=True,
+            text=True,
+            timeout=5,
+        ).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        sha = ""
+    return {**asdict(c), "part_spec": asdict(load_part(c.part)), "git_sha": sha}
 
 
 def aggregate_sweep(sweep_dir: Path) -> Path | None:
