@@ -417,7 +417,8 @@ def main(cfg) -> None:
                 "(snapfit/data/datasets.yaml); pass registry=FILE for your own"
             )
         for e in entries.values():
-            print(f"{e.name}  v{e.version}  {e.size / 1e6:.1f} MB  {e.license}  {e.description}")
+            size = f"{e.size / 1e6:.1f} MB" if e.size >= 1e5 else f"{e.size / 1e3:.1f} kB"
+            print(f"{e.name}  v{e.version}  {size}  {e.license}  {e.description}")
         return
     path = fetch(
         cfg.name,
