@@ -369,6 +369,11 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
             false_trig += 1
     t_arr = np.asarray(log["t"])
     force = np.asarray(log["force"])
+    # what the detector would have fired on outside the insertion phase (the gate hid it):
+    # rising edges of p >= threshold during pick-up and transport
+    above = np.nan_to_num(np.asarray(log["p"], float), nan=0.0) >= det.threshold
+    closed = ~np.asarray(log["gate"], bool)
+    ungated = int(np.sum(above[1:] & ~above[:-1] & closed[1:])) if np.isfinite(det.threshold) else 0
     # on the figure's grid, aligned at the snap-through (at the episode's end without one)
     t_ref = onset if onset is not None else float(t_arr[-1])
     in3 = np.where(np.asarray(log["phase"]) >= 3, force, np.nan)
@@ -396,6 +401,7 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
         "detected": latency is not None,
         "latency_ms": None if latency is None else latency * 1e3,
         "false_triggers": false_trig,
+        "alarms_outside_gate": ungated,
         "trigger_s": t_trigger,
         "eps_sync_mm": float(np.mean(sync_err) * 1e3) if sync_err else None,
         "eps_dec_mm": float(np.mean(dec_err) * 1e3) if dec_err else None,
@@ -485,6 +491,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "latency_mean_ms": lat[0],
         "latency_std_ms": lat[1],
         "false_triggers": sum(r["false_triggers"] for r in rows),
+        "alarms_outside_gate": sum(r.get("alarms_outside_gate", 0) for r in rows),
         "eps_sync_mean_mm": sync[0],
         "eps_sync_std_mm": sync[1],
         "eps_dec_mean_mm": dec[0],
@@ -815,7 +822,8 @@ def main(cfg: DictConfig) -> dict[str, Any]:
         f"{s['controller']}/{s['detector']}: success {s['successes']}/{s['trials']}, "
         f"F_max {s['F_max_mean_N']:.1f} +- {s['F_max_std_N']:.1f} N, detected "
         f"{s['detected']}/{s['trials']}, latency {s['latency_mean_ms']:.0f} ms, false "
-        f"triggers {s['false_triggers']}, eps_sync {s['eps_sync_mean_mm']:.1f} mm, eps_dec "
+        f"triggers {s['false_triggers']} (+{s['alarms_outside_gate']} outside the gate), "
+        f"eps_sync {s['eps_sync_mean_mm']:.1f} mm, eps_dec "
         f"{s['eps_dec_mean_mm']:.1f} mm, RTF {s['rtf']:.1f}x"
     )
     if sweep is not None:
