@@ -242,6 +242,7 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
         # passed latches only: a latch that broke before its snap-through is no snap
         "snap_times": [float(t) for t in law.onsets],
         "latch_times_all": [float(t) for t in law.onsets],
+        "snap_through_end_times": [float(t) for t in law.passed_times],
         "f_max_N": float(law.f_max),
         "jammed": bool(law.jammed),
         "fracture_time": law.fracture_time,

@@ -136,13 +136,15 @@ class SnapLaw:
     """Stateful force law of one insertion (SI units inside: m, m/s, N).
 
     Call ``step(x, v, lat_x, lat_y, t)`` once per physics step. After the trial read
-    ``onsets`` (latch snap-through onsets, s), ``fracture_time``/``fracture_force``,
+    ``onsets`` (latch snap-through onsets, s: the label), ``passed_times`` (each drop's end:
+    the arm's visible response follows it), ``fracture_time``/``fracture_force``,
     ``jammed``, ``f_max`` (peak interface force).
     """
 
     part: PartSpec
     stick_slip: bool = False
     onsets: list[float] = field(default_factory=list)
+    passed_times: list[float] = field(default_factory=list)  # end of each snap-through drop
     fracture_time: float | None = None
     fracture_force: float = 0.0
     jammed: bool = False
@@ -241,6 +243,7 @@ class SnapLaw:
                     self._onset_seen[i] = True
                     self.onsets.append(t)
                 self._passed[i] = True
+                self.passed_times.append(t)
         typ = self._end_type
         if typ == "barrier" or typ == "none":
             if x > self._end_at:
