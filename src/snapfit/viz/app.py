@@ -105,5 +105,7 @@ def main(cfg: DictConfig) -> None:
         from snapfit.viz.predictions import load_detector
 
         detector = load_detector(cfg.checkpoint)
-    blueprint = trial_blueprint(dataset.channels, with_detector=detector is not None)
+    blueprint = trial_blueprint(
+        dataset.channels, with_detector=detector is not None, several=len(ids) > 1
+    )
     _emit(cfg, trial_jobs(dataset, ids, detector), blueprint, "trial")

@@ -36,8 +36,14 @@ def modality_views(channels: list[Channel]) -> list[rrb.TimeSeriesView]:
     ]
 
 
-def trial_blueprint(channels: list[Channel], with_detector: bool = False) -> rrb.Blueprint:
-    """Signals grid on the left; metadata and the event log on the right."""
+def trial_blueprint(
+    channels: list[Channel], with_detector: bool = False, several: bool = False
+) -> rrb.Blueprint:
+    """Signals grid on the left; metadata and the event log on the right.
+
+    With ``several`` trials the left panel stays open: its recording list is the
+    trial selector (each trial is its own recording).
+    """
     views = modality_views(channels)
     grid = rrb.Grid(*views, grid_columns=2, name="signals")
     left: rrb.Container | rrb.View = grid
@@ -54,7 +60,7 @@ def trial_blueprint(channels: list[Channel], with_detector: bool = False) -> rrb
     return rrb.Blueprint(
         rrb.Horizontal(left, right, column_shares=[3, 1]),
         rrb.TimePanel(timeline=TIMELINE, state="expanded"),
-        rrb.BlueprintPanel(state="collapsed"),
+        rrb.BlueprintPanel(state="expanded" if several else "collapsed"),
         rrb.SelectionPanel(state="collapsed"),
         auto_views=False,
     )

@@ -1,6 +1,6 @@
 """Render a written ``.rrd`` to PNG with rerun's own viewer, headless (no display needed).
 
-    python -m snapfit.viz.screenshot trial.rrd docs/img/viz_trial.png [--time S] [--size WxH]
+    python -m snapfit.viz.screenshot trial.rrd docs/img/viz_trial.png [--time S] [--trial-list]
 
 The viewer runs as ``rerun --headless`` on a free 127.0.0.1 port and is driven over
 its gRPC control API (``rerun.experimental.ViewerClient``): open the file, wait until
@@ -38,8 +38,13 @@ def render(
     at_s: float | None = None,
     size: str = "1600x1000",
     settle_s: float = 8.0,
+    trial_list: bool = False,
 ) -> Path:
-    """Screenshot of ``rrd`` as the viewer's default blueprint shows it; returns ``png``."""
+    """Screenshot of ``rrd`` as the viewer's default blueprint shows it; returns ``png``.
+
+    ``trial_list``: show instead the viewer's page for the whole file, where every
+    recording (trial) of the file is one row to click.
+    """
     from rerun.experimental import ViewerClient
 
     rrd, png = Path(rrd).resolve(), Path(png).resolve()
@@ -74,7 +79,13 @@ def render(
         deadline = time.monotonic() + 60
         while client.get_state().loading and time.monotonic() < deadline:
             time.sleep(0.5)
-        if at_s is not None:
+        if trial_list:
+            # the viewer registers a multi-recording .rrd in its own catalog as a dataset
+            # (named after the application id) whose segments are the recordings
+            state = client.get_state()
+            dataset_id = state.active_recording.split(":")[1]
+            client.open(f"{state.catalog_url}/entry/{dataset_id}")
+        elif at_s is not None:
             client.set_time(TIMELINE, duration=float(at_s), play_state="paused")
         else:
             client.set_time(TIMELINE, play_state="paused")
@@ -119,8 +130,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("png")
     ap.add_argument("--time", type=float, default=None, help="time cursor [s], paused")
     ap.add_argument("--size", default="1600x1000", help="viewer window, logical points")
+    ap.add_argument("--trial-list", action="store_true", help="the file's list of recordings")
     args = ap.parse_args(argv)
-    out = render(args.rrd, args.png, args.time, args.size)
+    out = render(args.rrd, args.png, args.time, args.size, trial_list=args.trial_list)
     print(f"wrote {out}")
 
 
