@@ -47,6 +47,11 @@ COMMANDS: dict[str, Command] = {
     "download": Command(
         "snapfit.loaders.download:main", "download", "fetch a published dataset by name"
     ),
+    "publish": Command(
+        "snapfit.loaders.download:publish_main",
+        "publish",
+        "pack a dataset into a versioned archive + registry entry",
+    ),
     "train": Command(
         "snapfit.models.train:main", "train", "train a detector, write metrics + checkpoint"
     ),
