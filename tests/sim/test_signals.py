@@ -1,4 +1,7 @@
-"""Signal acceptance, measured on simulated trials (not assumed)."""
+"""Signal acceptance, measured on simulated trials (not assumed).
+
+"The snap" is the snap-through (see ``transient.py``); speeds span the paper's range.
+"""
 
 from __future__ import annotations
 
@@ -9,9 +12,11 @@ from transient import transient_ratio
 from snapfit.sim.collect import TrialSpec, run_trial
 
 SPEEDS = (30.0, 60.0, 90.0)
+PAPER_PARTS = ("marker_cap", "highlighter_cap", "bottle_lid", "usb_c", "lens_frame", "estop_button")
+COMPARE = ("marker_cap", "lens_frame", "highlighter_cap")
 
 
-def _ratios(robot: str, part: str) -> tuple[list[float], list[float]]:
+def _measure(robot: str, part: str) -> tuple[list[float], list[float]]:
     rs, ps = [], []
     for i, v in enumerate(SPEEDS):
         tr, _ = run_trial(TrialSpec(trial_id=i, robot=robot, part=part, speed_mm_s=v))
@@ -24,37 +29,22 @@ def _ratios(robot: str, part: str) -> tuple[list[float], list[float]]:
 
 @pytest.fixture(scope="module")
 def measured():
-    out = {}
-    for robot in ("fr3", "heal"):
-        for part in ("marker_cap", "lens_frame", "highlighter_cap"):
-            out[robot, part] = _ratios(robot, part)
+    out = {("fr3", p): _measure("fr3", p) for p in PAPER_PARTS}
+    out.update({("heal", p): _measure("heal", p) for p in COMPARE})
     return out
 
 
 def test_fr3_snap_transient_is_several_times_the_noise(measured):
-    for part in ("marker_cap", "lens_frame", "highlighter_cap"):
-        assert min(measured["fr3", part][0]) > 5.0
+    for part in PAPER_PARTS:
+        assert min(measured["fr3", part][0]) > 5.0, part
 
 
 def test_heal_transient_ratio_clearly_smaller(measured):
-    fr3 = np.median(
-        [r for p in ("marker_cap", "lens_frame", "highlighter_cap") for r in measured["fr3", p][0]]
-    )
-    heal = np.median(
-        [r for p in ("marker_cap", "lens_frame", "highlighter_cap") for r in measured["heal", p][0]]
-    )
-    assert heal < 0.6 * fr3
+    fr3 = np.median([r for p in COMPARE for r in measured["fr3", p][0]])
+    heal = np.median([r for p in COMPARE for r in measured["heal", p][0]])
+    assert heal < 0.6 * fr3, (heal, fr3)
 
 
-PAPER_PARTS = ("marker_cap", "highlighter_cap", "bottle_lid", "usb_c", "lens_frame", "estop_button")
-
-
-@pytest.mark.xfail(
-    reason="measured, not met: after its short detent the FR3 still has to stop on the USB-C "
-    "seat, and that stop dominates the 50 ms window (bottle_lid/estop_button come out "
-    "smaller); see the issue 3 report",
-    strict=False,
-)
-def test_usb_c_gives_the_smallest_transient_of_the_papers_parts():
-    peaks = {p: np.median(_ratios("fr3", p)[1]) for p in PAPER_PARTS}
+def test_usb_c_gives_the_smallest_transient_of_the_papers_parts(measured):
+    peaks = {p: float(np.median(measured["fr3", p][1])) for p in PAPER_PARTS}
     assert min(peaks, key=peaks.get) == "usb_c", peaks
