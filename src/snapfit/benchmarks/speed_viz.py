@@ -50,7 +50,9 @@ def main(argv: list[str] | None = None) -> None:
         out = Path(tmp) / "all.rrd"
         timings: dict[str, float] = {}
         cpu0, t0 = _cpu_s(), time.perf_counter()
-        n = write_rrd(trial_jobs(ds, ids, None), out, trial_blueprint(ds.channels), timings)
+        n = write_rrd(
+            trial_jobs(ds, ids, None), out, trial_blueprint(ds.channels, several=True), timings
+        )
         total, cpu = time.perf_counter() - t0, _cpu_s() - cpu0
         size_mb = out.stat().st_size / 1e6
     print(
