@@ -118,7 +118,14 @@ class Detector:
         z = [None if s is None else s.with_data(norm(s.data)) for s in (train, val, test)]
         history = self._fit_normed(z[0], z[1], cfg, z[2])
         p_val = self._proba_normed_set(z[1], cfg.eval_batch)
-        self.threshold, _ = sweep_threshold(z[1].labels, p_val)
+        self.threshold, f1_val = sweep_threshold(z[1].labels, p_val)
+        if history and "val_f1" not in history[-1]:  # models without epochs (svm)
+            history[-1]["val_f1"] = f1_val
+            if z[2] is not None:
+                from snapfit.models.metrics import window_metrics
+
+                p_test = self._proba_normed_set(z[2], cfg.eval_batch)
+                history[-1]["test_f1"] = window_metrics(z[2].labels, p_test, self.threshold)["f1"]
         return history
 
     def predict_proba(self, windows: Any) -> np.ndarray:
