@@ -1,9 +1,10 @@
 """``snapfit viz``: dataset trials (optionally with a detector) or a closed-loop episode -> rerun.
 
 snapfit viz dataset=DIR trial=12 out=trial12.rrd
-snapfit viz dataset=DIR part=usb_c outcome=jam out=jams.rrd     # one recording per trial
+snapfit viz dataset=DIR trial=[3,7] out=two.rrd                     # one recording per trial
+snapfit viz dataset=DIR filter.part=usb_c filter.outcome=jam out=jams.rrd
 snapfit viz dataset=DIR trial=12 checkpoint=CKPT spawn=true
-snapfit viz episode=EPISODE out=episode.rrd
+snapfit viz episode=EPISODE_DIR out=episode.rrd
 """
 
 from __future__ import annotations

@@ -1,11 +1,12 @@
 """Recordings in, ``.rrd`` file (or live viewer) out.
 
 Every trial or episode is its own rerun recording (own ``recording_id``, own
-``time`` timeline starting at 0) under one application id, so one blueprint
-fits them all and the viewer's recording list is the trial selector. Several
-recordings go into ONE ``.rrd``: each is saved to a temp file, then rerun's
-own ``rerun rrd merge`` (the CLI shipped with rerun-sdk) joins the stores —
-rerun files cannot simply be concatenated (each carries a footer/manifest).
+``time`` timeline starting at 0, named "trial 12 · usb_c · fr3 · success") under
+one application id, so one blueprint fits them all. Several recordings go into
+ONE ``.rrd``: the viewer (0.41) opens such a file as a dataset whose table lists
+every trial, one click each — the trial selector. Each recording is saved to a
+temp file, then rerun's own ``rerun rrd merge`` (the CLI shipped with rerun-sdk)
+joins the stores: rerun files cannot be concatenated (each carries a footer).
 """
 
 from __future__ import annotations
@@ -44,9 +45,8 @@ def time_column(t) -> rr.TimeColumn:
 
 
 def new_recording(job: RecordingJob) -> rr.RecordingStream:
-    # send_properties=True keeps the recording name visible in the viewer's list
-    rec = rr.RecordingStream(APP_ID, recording_id=job.recording_id)
-    return rec
+    # a fixed recording id per trial: re-logging a trial replaces it in a running viewer
+    return rr.RecordingStream(APP_ID, recording_id=job.recording_id)
 
 
 def _rerun_exe() -> str:

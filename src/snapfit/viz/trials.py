@@ -5,12 +5,12 @@ Entity layout (the same in every trial recording, so one blueprint fits all):
     /signals/<modality>                      Scalars, one row per sample, one instance per
                                              channel (series named "<channel> [unit]")
     /signals/<modality>/snap_onset/<k>       vertical marker at ground-truth onset k
-
-One entity per modality rather than per channel: the channels of a modality share
-their timestamps and row ids, which makes the file ~3x smaller and logging/merging
-~3x faster than 37 single-channel entities.
     /events/ground_truth                     TextLog: outcome (t=0) and each snap onset
     /meta                                    TextDocument (static): the trial's metadata
+
+One entity per modality rather than per channel: the channels of a modality share
+their timestamps and row ids, which made the file ~2x smaller and logging + merging
+~2x faster than one entity per channel (measured on 500 fixture trials).
 """
 
 from __future__ import annotations
