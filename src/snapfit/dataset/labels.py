@@ -8,8 +8,8 @@ empty ``onset_s`` says explicitly that the trial has no snap.
 from the file's is refused unless ``force=true``, and the replaced onsets and
 their source are kept in the trial's ``extra.label_history``. The change is a
 metadata-only commit: a new ``meta`` generation through the store's own
-commit protocol (``DatasetWriter.commit`` with no new trials and an edited
-trial table); data files are not touched.
+commit protocol (``DatasetWriter.replace_trial_metadata`` + ``commit``);
+data files are not touched.
 """
 
 from __future__ import annotations
@@ -235,16 +235,14 @@ def apply_labels(path: str | Path, labels: LabelSet, force: bool = False) -> dic
     if not (Path(path) / "meta" / "info.json").is_file():
         raise SnapfitError("not a snapfit dataset (no meta/info.json)", path)
     writer = DatasetWriter(path)  # validates the dataset and loads its metadata
-    old = writer._old  # the store offers no metadata-only API; see the module docstring
-    assert old is not None
-    rows = old["trials"].to_pylist()
+    rows = writer.existing_trials.to_pylist()
     ids = {r["trial_id"] for r in rows}
     unknown = sorted(set(labels.trials) - ids)
     if unknown:
         raise SnapfitError(
             f"labels for trial(s) {unknown} that the dataset does not hold", labels.path
         )
-    generation = int(old["info"]["generation"]) + 1
+    generation = int(json.loads((Path(path) / "meta" / "info.json").read_text())["generation"]) + 1
     changed, confirmed, conflicts = [], [], []
     for r in rows:
         tid = r["trial_id"]
@@ -293,7 +291,7 @@ def apply_labels(path: str | Path, labels: LabelSet, force: bool = False) -> dic
     if not changed and not confirmed:
         writer.discard()
         return summary
-    old["trials"] = pa.Table.from_pylist(rows, schema=TRIAL_SCHEMA)
+    writer.replace_trial_metadata(pa.Table.from_pylist(rows, schema=TRIAL_SCHEMA))
     writer.provenance = {
         "command": "label apply",
         "labels": str(labels.path),

@@ -195,6 +195,27 @@ class DatasetWriter:
             if f.is_file() and rel not in listed:
                 f.unlink()
 
+    # -- editing metadata ------------------------------------------------------
+    @property
+    def existing_trials(self) -> pa.Table | None:
+        """The committed trial table (None for a new dataset)."""
+        return self._old["trials"] if self._old else None
+
+    def replace_trial_metadata(self, trials: pa.Table) -> None:
+        """Stage an edited trial table (labels, outcomes, extra) for the next commit.
+
+        Where the samples live may not change: trial ids, files, row ranges and
+        n_samples must equal the committed ones, so data files stay untouched.
+        """
+        if self._old is None:
+            raise SnapfitError("no committed trials to edit", self.path)
+        fixed = ["trial_id", "file", "row_start", "row_stop", "n_samples"]
+        old = self._old["trials"].sort_by("trial_id").select(fixed)
+        trials = trials.cast(TRIAL_SCHEMA)
+        if not trials.sort_by("trial_id").select(fixed).equals(old):
+            raise SnapfitError("a metadata edit may not move, add or drop trials", self.path)
+        self._old = {**self._old, "trials": trials}
+
     # -- adding ----------------------------------------------------------------
     def add(self, trial: Trial) -> None:
         tid = int(trial.meta.trial_id)
