@@ -16,7 +16,6 @@ from pathlib import Path
 import pytest
 import yaml
 from ingest_helpers import make_cfg, snapfit
-from omegaconf import OmegaConf
 
 from snapfit import loaders
 from snapfit.dataset import open_dataset, write_dataset
@@ -27,7 +26,8 @@ from trialgen import channels, fixture_trials
 
 
 class Server:
-    """Routes: path -> (body, behaviour); behaviour in ok | truncate | error | flaky."""
+    """Routes: path -> (body, behaviour); behaviour in
+    ok | truncate | short | error | flaky (the first request truncated, later ones ok)."""
 
     def __init__(self) -> None:
         self.routes: dict[str, tuple[bytes, str]] = {}
@@ -39,24 +39,24 @@ class Server:
                 pass
 
             def do_GET(self) -> None:
+                first = all(p != self.path for p, _ in srv.requests)
                 srv.requests.append((self.path, self.headers.get("Range")))
                 body, how = srv.routes.get(self.path, (b"", "missing"))
                 if how == "missing":
                     self.send_error(404)
                 elif how == "error":
                     self.send_error(500, "Internal Server Error")
-                elif how == "truncate" or (how == "flaky" and self.headers.get("Range") is None):
+                elif how == "truncate" or (how == "flaky" and first):
                     self.send_response(200)
                     self.send_header("Content-Length", str(len(body)))
                     self.end_headers()
                     self.wfile.write(body[: len(body) // 2])  # then the connection drops
                     self.close_connection = True
-                elif how == "flaky":  # honours Range on the retry
-                    start = int(self.headers["Range"].split("=")[1].rstrip("-"))
-                    self.send_response(206)
-                    self.send_header("Content-Length", str(len(body) - start))
+                elif how == "short":  # no Content-Length: only the registry's size tells
+                    self.send_response(200)
                     self.end_headers()
-                    self.wfile.write(body[start:])
+                    self.wfile.write(body[: len(body) // 2])
+                    self.close_connection = True
                 else:
                     self.send_response(200)
                     self.send_header("Content-Length", str(len(body)))
@@ -140,40 +140,76 @@ def test_good_archive_installs_and_opens_offline(server, archive, tmp_path, monk
     assert ds.path == path and len(ds) == 4
 
 
-def test_resumes_an_interrupted_transfer(server, archive, tmp_path) -> None:
+def test_retries_a_dropped_transfer(server, archive, tmp_path) -> None:
     body, entry = archive
     server.routes["/tiny-v1.tar.gz"] = (body, "flaky")
     reg = registry(tmp_path, f"{server.url}/tiny-v1.tar.gz", body, entry)
-    path = fetch("tiny", tmp_path / "cache", registry=reg)
+    path = fetch("tiny", tmp_path / "cache", registry=reg, retries=2)
     assert len(open_dataset(path)) == 4
-    assert [rng for _, rng in server.requests] == [None, f"bytes={len(body) // 2}-"]
+    # pooch starts over (no Range resume): two full GETs, the first cut short
+    assert server.requests == [("/tiny-v1.tar.gz", None)] * 2
+
+
+def test_mirrors_tried_in_order(server, archive, tmp_path) -> None:
+    body, entry = archive
+    server.routes["/down.tar.gz"] = (body, "error")
+    server.routes["/tiny-v1.tar.gz"] = (body, "ok")
+    urls = [
+        f"{server.url}/gone.tar.gz",
+        f"{server.url}/down.tar.gz",
+        f"{server.url}/tiny-v1.tar.gz",
+    ]
+    reg = registry(tmp_path, "", body, entry, urls=urls)
+    path = fetch("tiny", tmp_path / "cache", registry=reg, retries=2)
+    assert len(open_dataset(path)) == 4
+    marker = yaml.safe_load((path / ".snapfit-download.json").read_text())
+    assert marker["url"] == urls[2]
+    # a 404 is final for its mirror, a 500 is retried, the third mirror serves
+    assert [p for p, _ in server.requests] == [
+        "/gone.tar.gz",
+        *["/down.tar.gz"] * 2,
+        "/tiny-v1.tar.gz",
+    ]
+    server.routes.clear()
+    reg = registry(tmp_path, "", body, {**entry, "sha256": "1" * 64}, urls=urls)
+    with pytest.raises(SnapfitError) as err:
+        fetch("tiny", tmp_path / "cache2", registry=reg, retries=1)
+    assert all(f"{u}: HTTP 404" in str(err.value) for u in urls)
 
 
 @pytest.mark.parametrize(
     "case, match",
     [
-        ("checksum", r"sha256 mismatch \(got [0-9a-f]{12}\.\.\., the registry says 000000000000"),
+        ("checksum", r"sha256 mismatch \(the registry says 000000000000\.\.\.\) after 2 attempt"),
         ("truncated", r"transfer truncated \(\d+ of \d+ bytes\) after 2 attempt\(s\)"),
+        ("short", r"transfer truncated \(\d+ of \d+ bytes\) after 2 attempt\(s\)"),
         ("server_error", r"HTTP 500 Internal Server Error after 2 attempt\(s\)"),
-        ("not_found", r"HTTP 404"),
+        ("not_found", r"HTTP 404 Not Found; nothing"),
+        ("refused", r"connection failed \(\[Errno \d+\] .+\) after 2 attempt\(s\)"),
     ],
 )
 def test_bad_transfer_installs_nothing(server, archive, tmp_path, case, match) -> None:
     body, entry = archive
-    how = {"checksum": "ok", "truncated": "truncate", "server_error": "error"}.get(case, "missing")
+    routes = {"checksum": "ok", "truncated": "truncate", "server_error": "error"}
+    how = {**routes, "not_found": "missing"}.get(case, case)
     server.routes["/tiny-v1.tar.gz"] = (body, how)
     over = {"sha256": "0" * 64} if case == "checksum" else {}
-    reg = registry(tmp_path, f"{server.url}/tiny-v1.tar.gz", body, entry, **over)
+    url = f"{server.url}/tiny-v1.tar.gz"
+    if case == "refused":
+        server.stop()  # nothing listens on the port any more
+    reg = registry(tmp_path, url, body, entry, **over)
     cache = tmp_path / "cache"
     with pytest.raises(SnapfitError, match=match) as err:
         fetch("tiny", cache, registry=reg, retries=2)
     msg = str(err.value)
     assert (
         "\n" not in msg
-        and msg.startswith("tiny: cannot fetch dataset 'tiny'")
+        and msg.startswith(f"tiny: cannot fetch dataset 'tiny': {url}: ")
         and "nothing was installed" in msg
     )
     assert accepted(cache) == []
+    if case == "not_found":
+        assert len(server.requests) == 1  # a 4xx is not retried
 
 
 def _hostile(body: bytes, member: tarfile.TarInfo, payload: bytes = b"x") -> bytes:
@@ -246,15 +282,34 @@ def test_file_mirror_and_registry_listing(archive, tmp_path, monkeypatch, capsys
 def test_publish_is_reproducible(tmp_path, capsys) -> None:
     write_dataset(tmp_path / "ds", fixture_trials(2), channels())
     a = publish(tmp_path / "ds", tmp_path / "a", "x")["x"]
-    cfg = OmegaConf.create(
-        {"dataset": str(tmp_path / "ds"), "out": str(tmp_path / "b"), "name": "x"}
-    )
+    assert a["urls"] == ["x-v1.tar.gz"]  # no invented host: the bare file name until uploaded
+    cfg = make_cfg("publish", f"dataset={tmp_path / 'ds'}", f"out={tmp_path / 'b'}", "name=x")
     publish_main(cfg)
-    printed = yaml.safe_load(capsys.readouterr().out.split("once uploaded):\n")[1])
-    b = printed["x"]
+    out = capsys.readouterr().out
+    assert "upload x-v1.tar.gz, replace its `urls:`" in out
+    b = yaml.safe_load(out.split("):\n", 1)[1])["x"]
     assert (
         a["sha256"] == b["sha256"] and a["size"] == (tmp_path / "a" / "x-v1.tar.gz").stat().st_size
     )
+    assert (tmp_path / "b" / "x-v1.tar.gz").read_bytes() == (
+        tmp_path / "a" / "x-v1.tar.gz"
+    ).read_bytes()
+    # a bare file name is not fetchable: one sentence says why
+    reg = registry(tmp_path, "x-v1.tar.gz", b"", b)
+    with pytest.raises(SnapfitError, match="refusing 'x-v1.tar.gz': only https"):
+        fetch("tiny", tmp_path / "cache", registry=reg)
+
+
+def test_publish_command_with_url_base(tmp_path) -> None:
+    write_dataset(tmp_path / "ds", fixture_trials(2), channels())
+    base = f"dataset={tmp_path / 'ds'}", f"out={tmp_path / 'o'}", "name=x", "version=2"
+    r = snapfit("publish", *base, "url_base=https://data.example.org/snapfit/")
+    assert r.returncode == 0, r.stderr
+    e = yaml.safe_load(r.stdout.split("):\n", 1)[1])["x"]
+    assert e["urls"] == ["https://data.example.org/snapfit/x-v2.tar.gz"] and e["version"] == "2"
+    assert e["size"] == (tmp_path / "o" / "x-v2.tar.gz").stat().st_size
+    r = snapfit("publish", *base, "url_base=http://data.example.org")
+    assert r.returncode == 2 and "only https URLs" in r.stderr
 
 
 def _zip_of(ds: Path, extra: str | None = None) -> bytes:

@@ -3,9 +3,13 @@
 Registry entries (``snapfit/data/datasets.yaml``, plus ``registry=FILE``) give
 URLs (mirrors, tried in order), the archive's sha256 and size, its format.
 A fetch:
-1. streams the archive to ``<cache>/.partial/`` (urllib; an interrupted
-   transfer is retried and resumed with an HTTP Range request);
-2. checks its size and sha256 against the registry;
+1. downloads the archive with pooch (requests underneath) to a temporary
+   file in ``<cache>/.partial/``; a failed attempt (dropped connection,
+   truncation, 5xx, checksum mismatch) is retried from the start, since pooch
+   does not resume, then the next mirror is tried; a 4xx goes straight to the
+   next mirror;
+2. checks its size and sha256 against the registry (pooch moves the file to
+   its name only once the hash matches);
 3. extracts it into a private directory, refusing absolute paths, ``..``,
    links that point outside and device files;
 4. ``validate()``s the dataset, writes a marker naming the archive's sha256,
@@ -24,20 +28,22 @@ from __future__ import annotations
 
 import gzip
 import json
+import logging
 import os
+import re
 import shutil
+import sys
 import tarfile
-import time
-import urllib.error
-import urllib.request
 import zipfile
 from dataclasses import asdict, dataclass, field
-from http.client import HTTPException
 from importlib import resources
 from pathlib import Path, PurePosixPath
 from typing import Any
 from urllib.parse import urlparse
+from urllib.request import url2pathname
 
+import pooch
+import requests
 import yaml
 
 from snapfit import __version__
@@ -125,10 +131,11 @@ def cache_root(cache_dir: str | Path | None = None) -> Path:
     return Path(base) / "snapfit"
 
 
-# -- transfer --------------------------------------------------------------------------
+# -- transfer (pooch) --------------------------------------------------------------------
 
 
 def _check_url(url: str) -> None:
+    """Refuse a URL before pooch sees it: https anywhere, http only on loopback, file: local."""
     u = urlparse(url)
     if u.scheme == "https" or u.scheme == "file":
         return
@@ -139,77 +146,102 @@ def _check_url(url: str) -> None:
     )
 
 
-class _Retry(Exception):
-    """A failure worth another attempt (network, truncation, 5xx)."""
+class _Truncated(ValueError):
+    """A short file. A ValueError, so pooch retries it as it does a hash mismatch."""
 
 
 class _Fail(Exception):
-    """A failure of this URL that another attempt would repeat (4xx): try the next mirror."""
+    """A failure another attempt would repeat (4xx, missing file). Not a ValueError or a
+    RequestException, so pooch does not retry it: the next mirror is tried."""
 
 
-def _attempt(url: str, part: Path, timeout_s: float) -> None:
-    have = part.stat().st_size if part.exists() else 0
-    headers = {"User-Agent": f"snapfit/{__version__}"}
-    if have and not url.startswith("file:"):
-        headers["Range"] = f"bytes={have}-"
-    req = urllib.request.Request(url, headers=headers)
-    try:
-        with urllib.request.urlopen(req, timeout=timeout_s) as resp:
-            status = getattr(resp, "status", 200) or 200
-            mode = "ab" if have and status == 206 else "wb"  # server ignored Range: start over
-            expected = resp.headers.get("Content-Length")
-            got = 0
-            with open(part, mode) as f:
-                while chunk := resp.read(CHUNK):
-                    f.write(chunk)
-                    got += len(chunk)
-            if expected is not None and got < int(expected):
-                raise _Retry(f"transfer truncated ({got} of {expected} bytes)")
-    except urllib.error.HTTPError as e:
-        if e.code >= 500 or e.code in (408, 429):
-            raise _Retry(f"HTTP {e.code} {e.reason}") from None
-        raise _Fail(f"HTTP {e.code} {e.reason}") from None
-    except (urllib.error.URLError, HTTPException, ConnectionError, TimeoutError, OSError) as e:
-        reason = getattr(e, "reason", None) or e
-        raise _Retry(f"transfer failed ({reason.__class__.__name__}: {reason})") from None
+def _why(e: Exception) -> str:
+    """A short reason for a requests error (its str() is a nested repr of urllib3 objects)."""
+    if isinstance(e, requests.Timeout):
+        return "timed out"
+    m = re.search(r"\[Errno -?\d+\] [^\"')]+", str(e))
+    return f"connection failed ({m.group(0) if m else e.__class__.__name__})"
 
 
-def _download(entry: Entry, part: Path, retries: int, timeout_s: float) -> str:
-    """Fetch the archive to ``part``; return the URL that gave a verified file."""
+class _Downloader:
+    """One URL's downloader for ``pooch.Pooch.fetch``: pooch's HTTPDownloader (requests)
+    for http(s), a file copy for file: mirrors. It sorts failures into retried (raised
+    as ValueError / RequestException, which pooch's ``retry_if_failed`` loop catches) and
+    final (``_Fail``), checks the byte count, and counts attempts for the error message."""
+
+    def __init__(self, size: int, timeout_s: float, progressbar: bool) -> None:
+        self.size = size
+        self.attempts = 0
+        headers = {"User-Agent": f"snapfit/{__version__}"}
+        self.http = pooch.HTTPDownloader(
+            progressbar=progressbar, chunk_size=CHUNK, timeout=timeout_s, headers=headers
+        )
+
+    def __call__(self, url: str, output_file: str, pup: pooch.Pooch | None) -> None:
+        self.attempts += 1
+        if url.startswith("file:"):
+            src = Path(url2pathname(urlparse(url).path))
+            if not src.is_file():
+                raise _Fail(f"no such file {src}")
+            shutil.copyfile(src, output_file)
+        else:
+            try:
+                self.http(url, output_file, pup)
+            except requests.HTTPError as e:
+                code = e.response.status_code
+                why = f"HTTP {code} {e.response.reason}"
+                if code >= 500 or code in (408, 429):
+                    raise requests.HTTPError(why) from None  # retried by pooch
+                raise _Fail(why) from None
+            except requests.exceptions.ChunkedEncodingError:
+                # the connection dropped before Content-Length bytes arrived
+                got = os.path.getsize(output_file)
+                raise _Truncated(f"transfer truncated ({got} of {self.size} bytes)") from None
+        got = os.path.getsize(output_file)
+        if got < self.size:  # a server that sent no Content-Length and stopped short
+            raise _Truncated(f"transfer truncated ({got} of {self.size} bytes)")
+        if got > self.size:
+            raise _Truncated(f"file larger than registered ({got} bytes, not {self.size})")
+
+
+def _download(
+    entry: Entry, work: Path, fname: str, retries: int, timeout_s: float, progressbar: bool
+) -> tuple[Path, str]:
+    """Fetch the archive to ``work/fname`` with pooch, trying each mirror ``retries`` times.
+
+    pooch streams to a temporary file in ``work``, checks the sha256 and only then moves
+    it to ``fname``; a failed attempt's temporary file is deleted. Returns the verified
+    file and the URL that gave it."""
+    for url in entry.urls:
+        _check_url(url)  # every mirror, before any transfer
     errors = []
     for url in entry.urls:
-        _check_url(url)
-        part.unlink(missing_ok=True)
-        last = ""
-        for attempt in range(1, max(1, retries) + 1):
-            try:
-                _attempt(url, part, timeout_s)
-                last = ""  # an earlier attempt's failure no longer matters
-                break
-            except _Fail as e:
-                last = str(e)
-                break
-            except _Retry as e:
-                last = f"{e} after {attempt} attempt(s)"
-                if attempt < retries:
-                    time.sleep(min(0.2 * 2 ** (attempt - 1), 2.0))
-        if last:
-            errors.append(f"{url}: {last}")
+        pup = pooch.create(
+            path=work,
+            base_url="",
+            registry={fname: f"sha256:{entry.sha256}"},
+            urls={fname: url},
+            retry_if_failed=max(1, retries) - 1,
+        )
+        get = _Downloader(entry.size, timeout_s, progressbar)
+        try:
+            return Path(pup.fetch(fname, downloader=get)), url
+        except _Fail as e:
+            errors.append(f"{url}: {e}")
             continue
-        size = part.stat().st_size
-        if size != entry.size:
-            what = "transfer truncated" if size < entry.size else "file larger than registered"
-            errors.append(f"{url}: {what} ({size} bytes, the registry says {entry.size})")
-            continue
-        digest = sha256_file(part)
-        if digest != entry.sha256:
-            errors.append(
-                f"{url}: sha256 mismatch (got {digest[:12]}..., the registry says "
-                f"{entry.sha256[:12]}...)"
+        except _Truncated as e:
+            why = str(e)
+        except ValueError as e:  # pooch's hash check
+            why = (
+                f"sha256 mismatch (the registry says {entry.sha256[:12]}...)"
+                if "hash" in str(e)
+                else str(e)
             )
-            continue
-        return url
-    part.unlink(missing_ok=True)
+        except requests.HTTPError as e:
+            why = str(e)
+        except requests.RequestException as e:
+            why = _why(e)
+        errors.append(f"{url}: {why} after {get.attempts} attempt(s)")
     raise SnapfitError(
         f"cannot fetch dataset {entry.name!r}: " + "; ".join(errors) + "; nothing was installed"
     )
@@ -303,8 +335,11 @@ def fetch(
     force: bool = False,
     retries: int = 3,
     timeout_s: float = 30.0,
+    progressbar: bool = False,
 ) -> Path:
-    """The local directory of dataset ``name``, downloading and verifying it if needed."""
+    """The local directory of dataset ``name``, downloading and verifying it if needed.
+
+    ``retries`` is the number of attempts per mirror; ``progressbar`` shows pooch's tqdm bar."""
     entries = load_registry(registry)
     if name not in entries:
         known = sorted(entries) or "none published yet; give registry=FILE"
@@ -316,12 +351,15 @@ def fetch(
         return final  # offline: the marker is written only after validation
     work = root / ".partial"
     work.mkdir(parents=True, exist_ok=True)
-    tag = f"{name}-{entry.sha256[:12]}.{os.getpid()}"
-    part = work / f"{tag}.{entry.archive}.part"
+    tag = f"{name}-{entry.sha256[:12]}.{os.getpid()}"  # concurrent fetches do not collide
+    part = work / f"{tag}.{entry.archive}"
     tree = work / f"{tag}.extract"
     shutil.rmtree(tree, ignore_errors=True)
+    log = pooch.get_logger()
+    level = log.level
+    log.setLevel(logging.WARNING)  # pooch's per-attempt INFO lines would bury our one sentence
     try:
-        url = _download(entry, part, retries, timeout_s)
+        _, url = _download(entry, work, part.name, retries, timeout_s, progressbar)
         safe_extract(part, tree, entry.archive)
         ds = _dataset_root(tree, part)
         info = validate(ds)
@@ -343,6 +381,7 @@ def fetch(
     except SnapfitError as e:
         raise SnapfitError(f"{name}: {e}") from None
     finally:
+        log.setLevel(level)
         part.unlink(missing_ok=True)
         shutil.rmtree(tree, ignore_errors=True)
     return final
@@ -356,12 +395,15 @@ def publish(
     out_dir: str | Path,
     name: str,
     version: str = "1",
-    url_base: str = "https://REPLACE-WITH-WHERE-YOU-UPLOAD",
+    url_base: str | None = None,
     description: str = "",
     license: str = "CC-BY-4.0",
 ) -> dict[str, Any]:
     """Pack a validated dataset into ``<out_dir>/<name>-v<version>.tar.gz`` and return its
-    registry entry. The archive is reproducible: sorted members, zero mtimes and owners."""
+    registry entry. The archive is reproducible: sorted members, zero mtimes and owners.
+
+    ``url_base`` is where the archive will be served; without it the entry's ``urls``
+    holds the bare file name, which ``fetch`` refuses until it is made a real URL."""
     src = Path(dataset)
     validate(src)
     out = Path(out_dir)
@@ -395,7 +437,7 @@ def publish(
         name: {
             "version": version,
             "format": FORMAT_VERSION,
-            "urls": [f"{url_base.rstrip('/')}/{fname}"],
+            "urls": [f"{url_base.rstrip('/')}/{fname}" if url_base else fname],
             "sha256": digest,
             "size": size,
             "archive": "tar.gz",
@@ -427,23 +469,34 @@ def main(cfg) -> None:
         force=bool(cfg.force),
         retries=int(cfg.retries),
         timeout_s=float(cfg.timeout_s),
+        progressbar=sys.stderr.isatty() if cfg.progress is None else bool(cfg.progress),
     )
     c = json.loads((path / "meta" / "info.json").read_text())["counts"]
     print(f"{cfg.name}: {path} ({c['trials']} trials, {c['samples']} samples, verified)")
 
 
 def publish_main(cfg) -> None:
-    """``snapfit publish dataset=DIR out=DIR2 name=NAME`` (for the lead to register)."""
+    """``snapfit publish dataset=DIR out=DIR2 name=NAME [url_base=https://...]``."""
+    url_base = cfg.get("url_base") or None
+    if url_base:
+        _check_url(url_base)  # a registry entry fetch would refuse is no use
     entry = publish(
         cfg.dataset,
         cfg.out,
         cfg.name,
         version=str(cfg.get("version", "1")),
-        url_base=cfg.get("url_base") or "https://REPLACE-WITH-WHERE-YOU-UPLOAD",
+        url_base=url_base,
         description=cfg.get("description") or "",
         license=cfg.get("license") or "CC-BY-4.0",
     )
     e = entry[cfg.name]
-    print(f"packed {cfg.dataset} -> {Path(cfg.out) / Path(e['urls'][0]).name} ({e['size']} bytes)")
-    print("registry entry (add under `datasets:` once uploaded):")
+    fname = f"{cfg.name}-v{e['version']}.tar.gz"
+    print(f"packed {cfg.dataset} -> {Path(cfg.out) / fname} ({e['size']} bytes)")
+    if url_base:
+        print(f"registry entry (add under `datasets:` once {fname} is served at {e['urls'][0]}):")
+    else:
+        print(
+            f"registry entry (upload {fname}, replace its `urls:` with the https URL it is "
+            "served at, then add it under `datasets:`):"
+        )
     print(yaml.safe_dump(entry, sort_keys=False).rstrip())
