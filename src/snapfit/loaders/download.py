@@ -181,9 +181,10 @@ class _Downloader:
         self.attempts += 1
         if url.startswith("file:"):
             src = Path(url2pathname(urlparse(url).path))
-            if not src.is_file():
-                raise _Fail(f"no such file {src}")
-            shutil.copyfile(src, output_file)
+            try:
+                shutil.copyfile(src, output_file)
+            except OSError as e:  # missing or unreadable: another attempt would repeat it
+                raise _Fail(f"cannot read {src} ({e.strerror or e.__class__.__name__})") from None
         else:
             try:
                 self.http(url, output_file, pup)
@@ -206,12 +207,12 @@ class _Downloader:
 
 def _download(
     entry: Entry, work: Path, fname: str, retries: int, timeout_s: float, progressbar: bool
-) -> tuple[Path, str]:
+) -> str:
     """Fetch the archive to ``work/fname`` with pooch, trying each mirror ``retries`` times.
 
     pooch streams to a temporary file in ``work``, checks the sha256 and only then moves
-    it to ``fname``; a failed attempt's temporary file is deleted. Returns the verified
-    file and the URL that gave it."""
+    it to ``fname``; a failed attempt's temporary file is deleted. Returns the URL that
+    gave the verified file."""
     for url in entry.urls:
         _check_url(url)  # every mirror, before any transfer
     errors = []
@@ -225,7 +226,8 @@ def _download(
         )
         get = _Downloader(entry.size, timeout_s, progressbar)
         try:
-            return Path(pup.fetch(fname, downloader=get)), url
+            pup.fetch(fname, downloader=get)
+            return url
         except _Fail as e:
             errors.append(f"{url}: {e}")
             continue
@@ -359,7 +361,7 @@ def fetch(
     level = log.level
     log.setLevel(logging.WARNING)  # pooch's per-attempt INFO lines would bury our one sentence
     try:
-        _, url = _download(entry, work, part.name, retries, timeout_s, progressbar)
+        url = _download(entry, work, part.name, retries, timeout_s, progressbar)
         safe_extract(part, tree, entry.archive)
         ds = _dataset_root(tree, part)
         info = validate(ds)
