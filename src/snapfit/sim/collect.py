@@ -269,8 +269,9 @@ def sensorize(log: RawLog, w: World, spec: TrialSpec, sensor_cfg: dict[str, Any]
     f_cell = s[:, lay["force"]] - w.tool_mass * 9.81 * gz
     tq = s[:, lay["torque"]]
     data: dict[str, np.ndarray] = {}
+    aa = S.AntiAlias(**sensor_cfg["anti_alias"])
     enc = S.JointEncoder(**w.robot.encoder)
-    qm, vm = enc.process(q, qd, rng)
+    qm, vm = enc.process(q, qd, rng, aa)
     tsen = S.JointTorqueSensor(**w.robot.torque_sensor)
     eff = tsen.process(tau_motor, qd, np.array(w.robot.armature), np.array(w.robot.damping), rng)
     for j in range(nj):
@@ -279,10 +280,10 @@ def sensorize(log: RawLog, w: World, spec: TrialSpec, sensor_cfg: dict[str, Any]
         data[f"joint_effort_{j}"] = eff[:, j]
     lc = S.LoadCell(**sensor_cfg["load_cell"])
     # compression (the mate pushing back on the part) is positive axial force
-    data["load_axial"] = lc.process(f_cell[:, 2], rng)
-    data["load_shear"] = lc.process(f_cell[:, 0], rng)
+    data["load_axial"] = lc.process(f_cell[:, 2], rng, aa)
+    data["load_shear"] = lc.process(f_cell[:, 0], rng, aa)
     acc = S.Accelerometer(**sensor_cfg["accelerometer"])
-    a = acc.process(s[:, lay["acc"]], rng)
+    a = acc.process(s[:, lay["acc"]], rng, aa)
     for i, ax in enumerate("xyz"):
         data[f"acc_{ax}"] = a[:, i]
     mc = sensor_cfg["microphone"]
@@ -307,7 +308,9 @@ def sensorize(log: RawLog, w: World, spec: TrialSpec, sensor_cfg: dict[str, Any]
     # (lateral load at the tip) shifts pressure from one pad to the other
     shift = tq[:, 0] / sep
     for k, sign in enumerate((1.0, -1.0)):
-        data[f"tactile_{k}"] = pad.process(grip + coup * np.abs(f_cell[:, 2]) + sign * shift, rng)
+        data[f"tactile_{k}"] = pad.process(
+            grip + coup * np.abs(f_cell[:, 2]) + sign * shift, rng, aa
+        )
     n_out = log.n // S.RATIO
     for key in list(data):
         data[key] = np.asarray(data[key][:n_out], np.float32)

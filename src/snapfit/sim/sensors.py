@@ -3,9 +3,10 @@
 MuJoCo's ``noise`` attribute adds nothing, so every effect lives here: noise, bias,
 quantisation, saturation, bandwidth and latency, each sensor in its own small class with
 its parameters documented (values: ``conf/sensor/default.yaml`` and the robot YAML).
-All outputs pass through the same anti-alias decimator (``decimate``), so the channels
-stay time-synchronised: output sample ``n`` is the filtered signal at t = n / 100 s.
-Shared by synthesis and the closed loop (which may call ``process`` on a growing log).
+All outputs pass through the same anti-alias decimator (``AntiAlias``: the default
+``decimate`` or the one given as ``aa=``), so the channels stay time-synchronised:
+output sample ``n`` is the filtered signal at t = n / 100 s. Shared by synthesis and the
+closed loop (which may call ``process`` on a growing log).
 """
 
 from __future__ import annotations
@@ -77,12 +78,13 @@ class JointEncoder:
     vel_noise_rad_s: float
     latency_ms: float = 1.0
 
-    def process(self, q: np.ndarray, qd: np.ndarray, rng: np.random.Generator):
+    def process(self, q: np.ndarray, qd: np.ndarray, rng: np.random.Generator, aa=None):
         lat = int(round(self.latency_ms))
         qm = q + rng.normal(0.0, self.noise_rad, q.shape)
         qm = np.round(qm / self.resolution_rad) * self.resolution_rad
         vm = _lowpass1(qd, self.vel_cutoff_hz) + rng.normal(0.0, self.vel_noise_rad_s, qd.shape)
-        return decimate(_delay(qm, lat)), decimate(_delay(vm, lat))
+        aa = aa or decimate
+        return aa(_delay(qm, lat)), aa(_delay(vm, lat))
 
 
 @dataclass(frozen=True)
@@ -97,13 +99,13 @@ class JointTorqueSensor:
     bias_Nm: float
     cutoff_hz: float
 
-    def process(self, tau_motor, qd, armature, damping, rng: np.random.Generator):
+    def process(self, tau_motor, qd, armature, damping, rng: np.random.Generator, aa=None):
         qdd = np.gradient(qd, 1.0 / PHYS_HZ, axis=0)
         tau = tau_motor - armature[None, :] * qdd - damping[None, :] * qd
         tau = _lowpass1(tau, self.cutoff_hz)
         bias = rng.normal(0.0, self.bias_Nm, tau.shape[1])
         tau = tau + bias[None, :] + rng.normal(0.0, self.noise_Nm, tau.shape)
-        return decimate(tau)
+        return (aa or decimate)(tau)
 
 
 @dataclass(frozen=True)
@@ -118,12 +120,12 @@ class LoadCell:
     resolution_N: float
     range_N: float
 
-    def process(self, f: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    def process(self, f: np.ndarray, rng: np.random.Generator, aa=None) -> np.ndarray:
         y = _lowpass1(f, self.cutoff_hz) + rng.normal(0.0, self.noise_N, f.shape)
         y = np.clip(
             np.round(y / self.resolution_N) * self.resolution_N, -self.range_N, self.range_N
         )
-        return decimate(y)
+        return (aa or decimate)(y)
 
 
 @dataclass(frozen=True)
@@ -156,8 +158,8 @@ class Accelerometer:
         # the converter's full scale is the range: quantise, then clip to it
         return np.clip(np.round(y / lsb) * lsb, -lim, lim)
 
-    def process(self, acc: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        return decimate(self.raw(acc, rng))
+    def process(self, acc: np.ndarray, rng: np.random.Generator, aa=None) -> np.ndarray:
+        return (aa or decimate)(self.raw(acc, rng))
 
 
 @dataclass(frozen=True)
@@ -249,7 +251,7 @@ class FSRPad:
     noise_N: float
     creep_per_s: float
 
-    def process(self, f: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    def process(self, f: np.ndarray, rng: np.random.Generator, aa=None) -> np.ndarray:
         f = np.clip(np.asarray(f, float), 0.0, None)
         a_up = np.exp(-1.0 / self.tau_rise_ms)
         a_dn = np.exp(-1.0 / self.tau_fall_ms)
@@ -267,4 +269,4 @@ class FSRPad:
         y = y + rng.normal(0.0, self.noise_N, y.shape)
         lsb = fs / 2**self.adc_bits
         y = np.clip(np.round(y / lsb) * lsb, 0.0, fs)
-        return decimate(y)
+        return (aa or decimate)(y)
