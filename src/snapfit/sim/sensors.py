@@ -12,6 +12,7 @@ closed loop (which may call ``process`` on a growing log).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy import signal
@@ -31,7 +32,7 @@ class AntiAlias:
     cutoff_hz: float = 35.0
 
     def sos(self) -> np.ndarray:
-        return signal.butter(self.order, self.cutoff_hz, fs=PHYS_HZ, output="sos")
+        return _butter(self.order, self.cutoff_hz, PHYS_HZ, "lowpass")
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         """``x``: (n_1khz,) or (n_1khz, k) -> (n_1khz // 10, ...) float64."""
@@ -201,8 +202,14 @@ class ContactMicrophone:
         return 20.0 * np.log10(rms + 1e-9)
 
 
+@lru_cache(maxsize=32)
+def _butter(order: int, cutoff, fs: float, btype: str) -> np.ndarray:
+    # filter design costs ~1 ms; every trial reuses the same few filters
+    return signal.butter(order, cutoff, btype=btype, fs=fs, output="sos")
+
+
 def _motor_noise(n: int, fs: int, rng) -> np.ndarray:
-    sos = signal.butter(2, [300.0, 3000.0], btype="band", fs=fs, output="sos")
+    sos = _butter(2, (300.0, 3000.0), float(fs), "bandpass")
     return signal.sosfilt(sos, rng.normal(0.0, 1.0, n))
 
 
