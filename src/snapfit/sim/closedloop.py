@@ -83,6 +83,15 @@ class DetectorCfg:
     label: str = ""  # how tables call it (snapnet, cnn1d ...)
     refractory_s: float = 1.0
     tolerance_s: float = 0.3  # a detection later than onset + this is a miss
+    # Gate (paper, Discussion: restrict detection to the final insertion / mating region):
+    # "phase3" = the whole insertion phase; "approach" = in phase 3 once arm 2 has moved to
+    # within gate_mm of where the plan expects contact (its own state and plan only).
+    gate: str = "approach"
+    gate_mm: float = 2.0
+
+    def __post_init__(self) -> None:
+        if self.gate not in ("phase3", "approach"):
+            raise SnapfitError(f"detector.gate must be phase3 or approach, got {self.gate!r}")
 
 
 @dataclass(frozen=True)
@@ -120,6 +129,8 @@ def trial_cfg(cfg: DictConfig) -> TrialCfg:
                 label=str(det.get("label") or det["name"]),
                 refractory_s=float(det.get("refractory_s", 1.0)),
                 tolerance_s=float(det.get("tolerance_s", 0.3)),
+                gate=str(det.get("gate", "approach")),
+                gate_mm=float(det.get("gate_mm", 2.0)),
             ),
             ds=DSParams(**c["ds"]),
             vic=VICParams(**c["vic"]),
@@ -156,7 +167,11 @@ class _Detector:
         self.stream = None
         self.index: np.ndarray | None = None
         if cfg.name == "checkpoint":
+            import torch
+
             from snapfit.models import StreamingDetector, load
+
+            torch.set_num_threads(1)  # one core for the whole loop (the benchmark's premise)
 
             det = load(checkpoint_dir(cfg.path))
             names = [f"joint_vel_{j}" for j in range(n_joints)]
@@ -278,6 +293,8 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     sync_err: list[float] = []
     dec_err: list[float] = []
     n_ticks = int(round(c.max_s * c.ds.rate_hz))
+    setup_s = time.perf_counter() - wall0  # world build, IK, model load: not sim time
+    loop0 = time.perf_counter()
     for _ in range(n_ticks):
         pos = w.ee_pos()
         cmd = ds.step(pos)
@@ -313,6 +330,9 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
                 t_snap = w.t
         sample = sensor.push(block)
         gate = ds.phase == 3
+        if gate and c.detector.gate == "approach":
+            moved = float((w.ee_pos()[INSERT] - kf[INSERT][2]) @ w.u)
+            gate = moved >= (c.layout.approach_gap_mm - c.detector.gate_mm) * 1e-3
         p, event, step_s = det.step(w.t, sample, gate, t_snap)
         if step_s:
             det_lat.append(step_s)
@@ -346,7 +366,7 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
         log["xref"].append(float(x_ref[INSERT] @ w.u))
         if w.t >= t_end - 1e-9:
             break
-    wall = time.perf_counter() - wall0
+    wall = time.perf_counter() - loop0
     law = w.law
     onset = t_snap
     if law.broken:
@@ -407,7 +427,8 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
         "eps_dec_mm": float(np.mean(dec_err) * 1e3) if dec_err else None,
         "t_phase3_s": t_phase3,
         "sim_s": sim_s,
-        "wall_s": wall,
+        "wall_s": wall,  # the simulation loop only (real-time factor = sim_s / wall_s)
+        "setup_s": setup_s,
         "rtf": sim_s / wall,
         "det_step_p50_ms": float(np.percentile(lat, 50) * 1e3),
         "det_step_p99_ms": float(np.percentile(lat, 99) * 1e3),

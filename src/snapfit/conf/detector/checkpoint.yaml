@@ -5,3 +5,5 @@ label: checkpoint
 path: ???
 refractory_s: 1.0
 tolerance_s: 0.3
+gate: approach     # listen only in the final approach (paper, Discussion): phase3 | approach
+gate_mm: 2.0       # ... from this far before the planned contact (the robot's own state + plan)
