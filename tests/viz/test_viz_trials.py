@@ -132,3 +132,19 @@ def test_cli_writes_file_and_reports_errors(tiny_dataset: Path, tmp_path: Path) 
     )
     assert bad.returncode == 2
     assert bad.stderr.strip().count("\n") == 0 and "not a snapfit dataset" in bad.stderr
+
+
+def test_partial_gap_stays_a_gap(tmp_path: Path) -> None:
+    """An ingest gap (null samples of a nullable channel) is NaN in its series only."""
+    trials = fixture_trials(2)
+    vel6 = trials[1].data["joint_vel_6"]
+    vel6[50:60] = np.nan
+    path = tmp_path / "gap"
+    write_dataset(path, trials, channels())
+    out = tmp_path / "g.rrd"
+    run_viz(f"dataset={path}", "trial=1", f"out={out}")
+    ent = recordings(out)["trial-1"]["/signals/joint_velocity"]
+    x = np.array(ent.columns["Scalars:scalars"])
+    assert x.shape == (trials[1].n_samples, 7)
+    assert np.isnan(x[50:60, 6]).all() and np.isfinite(np.delete(x, np.s_[50:60], 0)).all()
+    assert np.isfinite(x[:, :6]).all()
