@@ -88,8 +88,11 @@ def test_max_windows_keeps_every_positive(tiny_dataset: Path) -> None:
     ds = open_dataset(tiny_dataset)
     proto = Protocol(window=20, transient_s=0.1, pre_s=0.02)
     full = build_windows(ds, ds.trials, ["load_axial"], proto)
-    cut = build_windows(ds, ds.trials, ["load_axial"], proto, max_windows=full.positives + 5)
-    assert len(cut) == full.positives + 5 and cut.positives == full.positives
+    cap = 2 * full.positives + 5
+    cut = build_windows(ds, ds.trials, ["load_axial"], proto, max_windows=cap)
+    assert len(cut) == cap and cut.positives == full.positives
+    few = build_windows(ds, ds.trials, ["load_axial"], proto, max_windows=full.positives)
+    assert len(few) == full.positives and 0 < few.positives < len(few)  # both classes stay
 
 
 def test_bad_protocols() -> None:

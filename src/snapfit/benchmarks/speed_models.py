@@ -85,8 +85,8 @@ def main(argv: list[str] | None = None) -> None:
 
     print()
     print(
-        f"{'model':<22}{'params':>9}{'epoch s':>10}{'win/s train':>13}"
-        f"{'step p50 ms':>13}{'step p99 ms':>13}{'batch win/s':>13}"
+        f"{'model':<12}{'params':>8}{'epoch s':>9}{'train win/s':>12}{'step p50':>10}"
+        f"{'step p99':>10}{'cpu p50':>9}{'cpu p99':>9}{'batch win/s':>12}   (step times in ms)"
     )
     cfg = M.TrainConfig(epochs=1, patience=1, progress=False, threads=1)
     for name in args.models.split(","):
@@ -100,16 +100,23 @@ def main(argv: list[str] | None = None) -> None:
             else det.sv.size  # svm: support-vector coordinates
         )
         sd = M.StreamingDetector(det)
-        sd.run(stream)
-        lat = np.asarray(sd.latencies[proto.window :]) * 1e3
+        cpu = []
+        for sample in stream:
+            c0 = time.thread_time()
+            sd.step(sample)
+            cpu.append(time.thread_time() - c0)
+        lat = np.asarray(sd.latencies[proto.window :]) * 1e3  # wall clock, as deployed
+        cpu_ms = np.asarray(cpu[proto.window :]) * 1e3  # CPU time: without preemption
         det.predict_proba(batch[:256])  # warm-up
         t0 = time.perf_counter()
         det.predict_proba(batch)
         thr = len(batch) / (time.perf_counter() - t0)
         n_train = hist[0].get("train_windows", len(sets["train"])) if hist else len(sets["train"])
+        p = np.percentile
         print(
-            f"{name:<22}{n_params:>9}{epoch_s:>10.2f}{n_train / epoch_s:>13.0f}"
-            f"{np.percentile(lat, 50):>13.3f}{np.percentile(lat, 99):>13.3f}{thr:>13.0f}"
+            f"{name:<12}{n_params:>8}{epoch_s:>9.2f}{n_train / epoch_s:>12.0f}"
+            f"{p(lat, 50):>10.3f}{p(lat, 99):>10.3f}{p(cpu_ms, 50):>9.3f}{p(cpu_ms, 99):>9.3f}"
+            f"{thr:>12.0f}"
         )
     print(
         f"\n(one epoch = {len(sets['train'])} training windows, batch 64, Adam; svm: one SVC fit"

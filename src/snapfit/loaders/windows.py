@@ -75,7 +75,11 @@ def onset_rows(snap_times: Any, rate_hz: float) -> np.ndarray:
 
 
 def label_trial(
-    n: int, onsets: np.ndarray, proto: Protocol, rate_hz: float, rng: np.random.Generator
+    n: int,
+    onsets: np.ndarray,
+    proto: Protocol,
+    rate_hz: float,
+    rng: np.random.Generator | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Window starts (within the trial) and labels for one trial of ``n`` rows."""
     T = proto.window
@@ -113,6 +117,7 @@ def label_trial(
         clear &= (all_starts + T <= s - pre - guard) | (all_starts >= s + post + guard)
     negs = all_starts[clear][:: proto.neg_stride]
     if proto.neg_per_trial is not None and len(negs) > proto.neg_per_trial:
+        rng = rng if rng is not None else np.random.default_rng(0)
         negs = np.sort(rng.choice(negs, proto.neg_per_trial, replace=False))
     p = np.unique(np.concatenate(pos)) if pos else np.empty(0, np.int64)
     starts = np.concatenate([p, negs]).astype(np.int64)
@@ -124,24 +129,32 @@ def label_trial(
 def window_index(
     trials: pd.DataFrame, proto: Protocol, rate_hz: float, seed: int = 0
 ) -> pd.DataFrame:
-    """Windows of the given trials from metadata alone: trial_id, start, label, end_t, part.
+    """Windows of the given trials from metadata alone: trial_id, start, label, part.
 
     No samples are read, so the torch Dataset can index a dataset larger than RAM.
     """
-    rows: list[pd.DataFrame] = []
-    for tid, n, snaps, part in zip(
-        trials["trial_id"], trials["n_samples"], trials["snap_times"], trials["part"], strict=True
+    tids, starts, labels, counts = [], [], [], []
+    for tid, n, snaps in zip(
+        trials["trial_id"], trials["n_samples"], trials["snap_times"], strict=True
     ):
-        rng = np.random.default_rng([seed, int(tid)])
-        starts, lab = label_trial(int(n), onset_rows(snaps, rate_hz), proto, rate_hz, rng)
-        rows.append(
-            pd.DataFrame(
-                {"trial_id": np.full(len(starts), tid, np.int64), "start": starts, "label": lab}
-            ).assign(part=part)
-        )
-    if not rows:
-        return pd.DataFrame({"trial_id": [], "start": [], "label": [], "part": []})
-    return pd.concat(rows, ignore_index=True)
+        # a generator per trial (only where thinning needs one): windows of a trial do
+        # not depend on which other trials are in the split
+        rng = np.random.default_rng([seed, int(tid)]) if proto.neg_per_trial else None
+        a, lab = label_trial(int(n), onset_rows(snaps, rate_hz), proto, rate_hz, rng)
+        starts.append(a)
+        labels.append(lab)
+        counts.append(len(a))
+    counts_a = np.asarray(counts, np.int64)
+    tids = np.repeat(trials["trial_id"].to_numpy(np.int64), counts_a)
+    parts = np.repeat(trials["part"].to_numpy(object), counts_a)
+    return pd.DataFrame(
+        {
+            "trial_id": tids,
+            "start": np.concatenate(starts) if starts else np.empty(0, np.int64),
+            "label": np.concatenate(labels) if labels else np.empty(0, np.int8),
+            "part": parts,
+        }
+    )
 
 
 @dataclass
@@ -252,10 +265,14 @@ def build_windows(
 
 
 def thin_negatives(labels: np.ndarray, max_windows: int, seed: int) -> np.ndarray:
-    """Indices keeping every positive and a seeded sample of negatives, total <= max_windows."""
+    """Indices of at most ``max_windows`` windows: every positive and a seeded sample of
+    negatives; should positives exceed half the cap, they are sampled down to half so
+    that both classes remain."""
     pos = np.flatnonzero(labels == 1)
     neg = np.flatnonzero(labels == 0)
-    n_neg = max(max_windows - len(pos), 0)
     rng = np.random.default_rng([seed, 7])
+    if len(pos) > max_windows // 2 and len(neg) > 0:
+        pos = np.sort(rng.choice(pos, max_windows // 2, replace=False))
+    n_neg = max(max_windows - len(pos), 0)
     keep_neg = rng.choice(neg, min(n_neg, len(neg)), replace=False)
     return np.sort(np.concatenate([pos, keep_neg]))
