@@ -21,12 +21,14 @@ def test_preset_runs_every_table_as_a_multirun_and_reuses_cells(snapfit, tmp_pat
         f"out={out}",
         "bench.tables=[methods,ablation]",
         "model=snapnet",  # given after a table's sweep params, it narrows each to one job
+        "hydra.launcher.n_jobs=2",  # hydra overrides reach the sweeps, where launchers act
         cwd=tmp_path,
     )
     assert r.returncode == 0, r.stderr[-2000:]
     for table in ("methods", "ablation"):  # the exact command of each sweep is printed
         sweep = f"dataset={mixed_dataset} hydra.sweep.dir={out / table} "
         assert f"snapfit bench -m table={table} {sweep}" in r.stdout
+        assert "model=snapnet hydra.launcher.n_jobs=2\n" in r.stdout
         assert (out / table / "multirun.yaml").is_file()  # a real hydra multirun
         assert (out / table / "tables" / f"{table}.md").is_file()  # its callback ran
     assert re.search(r"bench: 2 tables, 2 jobs \(2 ok\) in [0-9.]+ s wall", r.stdout), r.stdout

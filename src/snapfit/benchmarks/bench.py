@@ -178,6 +178,7 @@ def _remember(cfg: DictConfig, key: str, metrics: dict[str, Any], job_dir: Path)
 
 # -- a preset: every table, each as its own multirun --------------------------------------------
 _NOT_PASSED = {"table", "out", "tables", "dataset", "robots"}
+_HYDRA_NOT_PASSED = {"hydra.mode", "hydra.sweep.dir", "hydra.run.dir"}
 
 
 def table_robots(table: str) -> list[str] | None:
@@ -225,6 +226,11 @@ def run_preset(cfg: DictConfig) -> dict[str, Any]:
         raise SnapfitError("output directory is not empty; give a new out=DIR", out)
     passthrough = [
         o for o in hc.overrides.task if o.split("=", 1)[0].lstrip("+~") not in _NOT_PASSED
+    ]
+    # hydra's own overrides too (hydra/launcher=submitit_slurm, hydra.launcher.n_jobs=4 ...):
+    # they are meant for the sweeps, which is where launchers act
+    passthrough += [
+        o for o in hc.overrides.hydra if o.split("=", 1)[0].lstrip("+~") not in _HYDRA_NOT_PASSED
     ]
     t0 = time.perf_counter()
     load0 = os.getloadavg()[0]

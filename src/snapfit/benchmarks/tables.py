@@ -147,8 +147,17 @@ def job_name(rec: Record) -> str:
     return rec.get("_rel", "?")
 
 
+#: overrides a preset run adds to every sweep: the same on every row, so not shown
+_PLUMBING = ("dataset", "bench.reuse", "bench.code")
+
+
 def overrides(rec: Record) -> str:
-    return " ".join((rec.get("job") or {}).get("overrides", []))
+    shown = [
+        o
+        for o in (rec.get("job") or {}).get("overrides", [])
+        if o.split("=", 1)[0].lstrip("+~") not in _PLUMBING
+    ]
+    return " ".join(shown)
 
 
 # -- the tables -----------------------------------------------------------------------------
