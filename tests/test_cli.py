@@ -63,3 +63,9 @@ def test_multirun_works_for_any_command(tiny_dataset, tmp_path) -> None:
     )
     assert r.returncode == 0, r.stderr
     assert r.stdout.count("trials=12") == 2
+
+
+def test_sweep_without_multirun_is_one_sentence(tmp_path) -> None:
+    r = snapfit("validate", "path=a,b")
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert "add -m" in r.stderr and "Traceback" not in r.stderr

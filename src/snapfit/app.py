@@ -20,13 +20,18 @@ CONF_MODULE = "snapfit.conf"
 EXIT_USAGE = 2
 
 
-def _first_of_sweeps(overrides: list[str]) -> list[str]:
+def _first_of_sweeps(overrides: list[str], multirun: bool) -> list[str]:
     """Replace each sweep (``a=1,2``, ``range(...)``) by its first value so the
     composition check sees a single concrete config."""
     parsed = OverridesParser.create().parse_overrides(overrides)
     out = []
     for o in parsed:
         if o.is_sweep_override():
+            if not multirun:
+                raise SnapfitError(
+                    f"`{o.input_line}` is a sweep: add -m to run one job per value, "
+                    f"or give a list as {o.get_key_element()}=[...]"
+                )
             first = next(iter(o.sweep_string_iterator()))
             out.append(f"{o.get_key_element()}={first}")
         else:
@@ -46,8 +51,9 @@ def _one_line(err: BaseException) -> str:
 def check_overrides(config: str, overrides: list[str]) -> DictConfig:
     """Compose the config the way the app will; raise SnapfitError on a bad override."""
     hydra_args = [a for a in overrides if not a.startswith("-")]
+    multirun = bool({"-m", "--multirun"}.intersection(overrides))
     try:
-        concrete = _first_of_sweeps(hydra_args)
+        concrete = _first_of_sweeps(hydra_args, multirun)
         GlobalHydra.instance().clear()
         with initialize_config_module(CONF_MODULE, version_base="1.3"):
             return compose(config, overrides=concrete, return_hydra_config=True)
