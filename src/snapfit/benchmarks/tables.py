@@ -147,8 +147,8 @@ def job_name(rec: Record) -> str:
     return rec.get("_rel", "?")
 
 
-#: overrides a preset run adds to every sweep: the same on every row, so not shown
-_PLUMBING = ("dataset", "bench.reuse", "bench.code")
+#: overrides a preset run adds to every sweep for its own bookkeeping: not shown
+_PLUMBING = ("bench.reuse", "bench.code")
 
 
 def overrides(rec: Record) -> str:
