@@ -11,8 +11,9 @@ Two ways in, both real hydra multiruns:
 * ``snapfit bench preset=quick|paper`` (no ``-m``): runs the preset's tables one
   after another, each as the ``snapfit bench -m table=<name> ...`` multirun it
   prints, into ``out/<table>/``, then aggregates ``out/`` and prints the wall time.
-  Without ``dataset=`` the first sweep synthesises the preset's dataset into a
-  cache (see :mod:`snapfit.benchmarks.datasets`); the rest reuse it.
+  Without ``dataset=`` it first synthesises the preset's dataset into a cache
+  (see :mod:`snapfit.benchmarks.datasets`), once for all tables. See
+  :mod:`snapfit.benchmarks.preset`.
 
 A job never raises: an exception becomes a ``status=failed`` record (hydra's
 sweeper would otherwise abort the remaining jobs), so the tables show a failed row.
@@ -22,11 +23,6 @@ from __future__ import annotations
 
 import importlib
 import json
-import os
-import re
-import shlex
-import subprocess
-import sys
 import time
 from functools import cache
 from importlib import resources
@@ -61,6 +57,8 @@ TRAIN_DEFAULTS = ("train", "event")
 def main(cfg: DictConfig) -> dict[str, Any]:
     if HydraConfig.get().mode == RunMode.MULTIRUN:
         return run_job(cfg)
+    from snapfit.benchmarks.preset import run_preset
+
     return run_preset(cfg)
 
 
@@ -174,91 +172,3 @@ def _remember(cfg: DictConfig, key: str, metrics: dict[str, Any], job_dir: Path)
     if reuse:
         Path(reuse).mkdir(parents=True, exist_ok=True)
         write_json_atomic(Path(reuse) / f"{key}.json", {"metrics": metrics, "from": str(job_dir)})
-
-
-# -- a preset: every table, each as its own multirun --------------------------------------------
-_NOT_PASSED = {"table", "out", "tables", "dataset", "robots"}
-_HYDRA_NOT_PASSED = {"hydra.mode", "hydra.sweep.dir", "hydra.run.dir"}
-
-
-def table_robots(table: str) -> list[str] | None:
-    """The ``robots`` a table's config asks of the synthetic dataset (None: the default)."""
-    node = OmegaConf.create(
-        resources.files("snapfit.conf").joinpath(f"table/{table}.yaml").read_text()
-    )
-    return list(node["robots"]) if "robots" in node else None
-
-
-def _value(path: Path) -> str:
-    """A path as a hydra override value: bare when it can be, else single-quoted."""
-    text = str(path)
-    if re.fullmatch(r"[\w/.\-]+", text):
-        return text
-    return "'" + text.replace("\\", "\\\\").replace("'", "\\'") + "'"
-
-
-def table_command(
-    table: str, out: Path, dataset: Path, code: str, passthrough: list[str]
-) -> list[str]:
-    """The `snapfit bench -m ...` arguments of one table's sweep (printed, then run)."""
-    return [
-        "bench",
-        "-m",
-        f"table={table}",
-        f"dataset={_value(dataset)}",
-        f"hydra.sweep.dir={_value(out / table)}",
-        f"bench.reuse={_value(out / '.reuse')}",
-        f"+bench.code={code}",
-        *passthrough,
-    ]
-
-
-def run_preset(cfg: DictConfig) -> dict[str, Any]:
-    from snapfit.benchmarks.aggregate import aggregate
-
-    hc = HydraConfig.get()
-    chosen = hc.runtime.choices.get("table")
-    tables = [chosen] if chosen else list(cfg.bench.tables)
-    if not tables:
-        raise SnapfitError("no tables to run: give table=<name> or a preset with bench.tables")
-    out = Path(cfg.out)
-    if out.exists() and any(out.iterdir()):
-        raise SnapfitError("output directory is not empty; give a new out=DIR", out)
-    passthrough = [
-        o for o in hc.overrides.task if o.split("=", 1)[0].lstrip("+~") not in _NOT_PASSED
-    ]
-    # hydra's own overrides too (hydra/launcher=submitit_slurm, hydra.launcher.n_jobs=4 ...):
-    # they are meant for the sweeps, which is where launchers act
-    passthrough += [
-        o for o in hc.overrides.hydra if o.split("=", 1)[0].lstrip("+~") not in _HYDRA_NOT_PASSED
-    ]
-    t0 = time.perf_counter()
-    load0 = os.getloadavg()[0]
-    code = source_digest()
-    datasets: dict[str, Path] = {}  # one dataset per robot mix, resolved once for all tables
-    for table in tables:
-        robots = table_robots(table) or list(cfg.robots)
-        key = ",".join(robots)
-        if key not in datasets:
-            datasets[key] = ensure_dataset(OmegaConf.merge(cfg, {"robots": robots}))
-    env = dict(os.environ, OMP_NUM_THREADS=str(cfg.bench.threads_per_job))
-    crashed = []
-    for table in tables:
-        dataset = datasets[",".join(table_robots(table) or list(cfg.robots))]
-        args = table_command(table, out, dataset, code, passthrough)
-        print(f"bench: [{table}] snapfit {' '.join(shlex.quote(a) for a in args)}", flush=True)
-        rc = subprocess.call([sys.executable, "-m", "snapfit.cli", *args], env=env)
-        if rc != 0:
-            crashed.append(f"{table} (exit {rc})")
-            print(f"bench: [{table}] the sweep exited with code {rc}", flush=True)
-    written = aggregate(out)
-    wall = time.perf_counter() - t0
-    status = ", ".join(f"{n} {s}" for s, n in sorted(written["status"].items()))
-    print(
-        f"bench: {len(tables)} tables, {written['jobs']} jobs ({status}) in {wall:.1f} s "
-        f"wall (load avg {load0:.1f} at start, {os.getloadavg()[0]:.1f} at end) -> {out}",
-        flush=True,
-    )
-    if crashed:
-        raise SnapfitError(f"sweeps that did not finish: {', '.join(crashed)}", out)
-    return {"out": str(out), "wall_s": wall, **written}

@@ -1,0 +1,116 @@
+"""``snapfit bench preset=...`` (no ``-m``): every table of a preset, each its own multirun.
+
+The tables run one after another, each as the exact ``snapfit bench -m table=<name>
+...`` command it prints (a real hydra multirun in a subprocess, with the launcher
+the user chose), into ``out/<table>/``; then ``out/`` is aggregated into one set of
+tables and plots and the wall time is printed. The dataset is resolved once, per
+robot mix, before the first sweep, so every table runs on the same data. Jobs that
+are the same computation in two tables (SnapNet in Tables IV and V) run once: the
+later table reuses the finished cell (``bench.reuse``), keyed by config, data and
+the code digest taken at the start.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shlex
+import subprocess
+import sys
+import time
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+from snapfit.benchmarks.datasets import ensure_dataset
+from snapfit.benchmarks.records import source_digest
+from snapfit.errors import SnapfitError
+
+_NOT_PASSED = {"table", "out", "tables", "dataset", "robots"}
+_HYDRA_NOT_PASSED = {"hydra.mode", "hydra.sweep.dir", "hydra.run.dir"}
+
+
+def table_robots(table: str) -> list[str] | None:
+    """The ``robots`` a table's config asks of the synthetic dataset (None: the default)."""
+    node = OmegaConf.create(
+        resources.files("snapfit.conf").joinpath(f"table/{table}.yaml").read_text()
+    )
+    return list(node["robots"]) if "robots" in node else None
+
+
+def _value(path: Path) -> str:
+    """A path as a hydra override value: bare when it can be, else single-quoted."""
+    text = str(path)
+    if re.fullmatch(r"[\w/.\-]+", text):
+        return text
+    return "'" + text.replace("\\", "\\\\").replace("'", "\\'") + "'"
+
+
+def table_command(
+    table: str, out: Path, dataset: Path, code: str, passthrough: list[str]
+) -> list[str]:
+    """The `snapfit bench -m ...` arguments of one table's sweep (printed, then run)."""
+    return [
+        "bench",
+        "-m",
+        f"table={table}",
+        f"dataset={_value(dataset)}",
+        f"hydra.sweep.dir={_value(out / table)}",
+        f"bench.reuse={_value(out / '.reuse')}",
+        f"+bench.code={code}",
+        *passthrough,
+    ]
+
+
+def run_preset(cfg: DictConfig) -> dict[str, Any]:
+    from snapfit.benchmarks.aggregate import aggregate
+
+    hc = HydraConfig.get()
+    chosen = hc.runtime.choices.get("table")
+    tables = [chosen] if chosen else list(cfg.bench.tables)
+    if not tables:
+        raise SnapfitError("no tables to run: give table=<name> or a preset with bench.tables")
+    out = Path(cfg.out)
+    if out.exists() and any(out.iterdir()):
+        raise SnapfitError("output directory is not empty; give a new out=DIR", out)
+    passthrough = [
+        o for o in hc.overrides.task if o.split("=", 1)[0].lstrip("+~") not in _NOT_PASSED
+    ]
+    # hydra's own overrides too (hydra/launcher=submitit_slurm, hydra.launcher.n_jobs=4 ...):
+    # they are meant for the sweeps, which is where launchers act
+    passthrough += [
+        o for o in hc.overrides.hydra if o.split("=", 1)[0].lstrip("+~") not in _HYDRA_NOT_PASSED
+    ]
+    t0 = time.perf_counter()
+    load0 = os.getloadavg()[0]
+    code = source_digest()
+    datasets: dict[str, Path] = {}  # one dataset per robot mix, resolved once for all tables
+    for table in tables:
+        robots = table_robots(table) or list(cfg.robots)
+        key = ",".join(robots)
+        if key not in datasets:
+            datasets[key] = ensure_dataset(OmegaConf.merge(cfg, {"robots": robots}))
+    env = dict(os.environ, OMP_NUM_THREADS=str(cfg.bench.threads_per_job))
+    crashed = []
+    for table in tables:
+        dataset = datasets[",".join(table_robots(table) or list(cfg.robots))]
+        args = table_command(table, out, dataset, code, passthrough)
+        print(f"bench: [{table}] snapfit {' '.join(shlex.quote(a) for a in args)}", flush=True)
+        rc = subprocess.call([sys.executable, "-m", "snapfit.cli", *args], env=env)
+        if rc != 0:
+            crashed.append(f"{table} (exit {rc})")
+            print(f"bench: [{table}] the sweep exited with code {rc}", flush=True)
+    written = aggregate(out)
+    wall = time.perf_counter() - t0
+    status = ", ".join(f"{n} {s}" for s, n in sorted(written["status"].items()))
+    print(
+        f"bench: {len(tables)} tables, {written['jobs']} jobs ({status}) in {wall:.1f} s "
+        f"wall (load avg {load0:.1f} at start, {os.getloadavg()[0]:.1f} at end) -> {out}",
+        flush=True,
+    )
+    if crashed:
+        raise SnapfitError(f"sweeps that did not finish: {', '.join(crashed)}", out)
+    return {"out": str(out), "wall_s": wall, **written}
