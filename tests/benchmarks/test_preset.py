@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import re
+import shutil
 from pathlib import Path
 
 import pandas as pd
 
+from snapfit.benchmarks.aggregate import aggregate
 from snapfit.benchmarks.datasets import HEAL_ID_OFFSET, merge_datasets
 from snapfit.dataset import Dataset, validate, write_dataset
 from trialgen import channels, fixture_trials
@@ -43,6 +45,12 @@ def test_preset_runs_every_table_as_a_multirun_and_reuses_cells(snapfit, tmp_pat
 
     r = snapfit("bench", "preset=tiny", f"dataset={mixed_dataset}", f"out={out}", cwd=tmp_path)
     assert r.returncode == 2 and "not empty" in r.stderr  # never overwrites a finished run
+
+    # a run cut short: the plan names the table whose sweep never began
+    shutil.rmtree(out / "ablation")
+    written = aggregate(out, quiet=True)
+    assert written["not_started"] == ["ablation"] and written["jobs"] == 1
+    assert "not started yet: ablation" in (out / "tables" / "index.md").read_text()
 
 
 def test_merge_keeps_every_trial_and_shifts_ids(tmp_path: Path):

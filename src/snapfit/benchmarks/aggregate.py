@@ -8,6 +8,7 @@ record appear as ``not started`` rows, so nothing planned is silently missing.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +17,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import HydraException
 
 from snapfit.benchmarks import plots
-from snapfit.benchmarks.records import GROUPS, read_records
+from snapfit.benchmarks.records import GROUPS, PLAN_NAME, read_records
 from snapfit.benchmarks.tables import SPECS, Record, build, has_rows, results_table, to_markdown
 from snapfit.dataset.atomic import write_bytes_atomic
 from snapfit.errors import SnapfitError
@@ -71,6 +72,15 @@ def _natural_rel(rel: str) -> tuple:
     return tuple((0, int(p), "") if p.isdigit() else (1, 0, p) for p in rel.split("/"))
 
 
+def tables_not_started(root: Path) -> list[str]:
+    """Tables a preset run planned (``plan.json``) whose sweep has not begun."""
+    plan = root / PLAN_NAME
+    if not plan.is_file():
+        return []
+    tables = json.loads(plan.read_text()).get("tables", [])
+    return [t for t in tables if not (root / t / "multirun.yaml").is_file()]
+
+
 def _write(path: Path, text: str) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     write_bytes_atomic(path, text.encode())
@@ -116,6 +126,10 @@ def aggregate(root: str | Path, *, quiet: bool = False) -> dict[str, Any]:
             png = plots.learning_curve(spec, df, plots_dir / f"{spec.name}.png")
         if png is not None:
             written["plots"].append(png.name)
+    missing = tables_not_started(root)
+    if missing:
+        written["not_started"] = missing
+        index += [f"Tables of the plan not started yet: {', '.join(missing)}", ""]
     index += ["### All jobs", "", to_markdown(ledger).rstrip()]
     _write(tables_dir / "index.md", "\n".join(index) + "\n")
     if not quiet:
@@ -123,6 +137,8 @@ def aggregate(root: str | Path, *, quiet: bool = False) -> dict[str, Any]:
         print(f"bench aggregate: {len(records)} jobs ({status}) -> {tables_dir}", flush=True)
         print(f"  tables: {', '.join(written['tables'])}", flush=True)
         print(f"  plots:  {', '.join(written['plots']) or '-'}", flush=True)
+        if missing:
+            print(f"  not started: {', '.join(missing)}", flush=True)
     return written
 
 

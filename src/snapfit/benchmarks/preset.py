@@ -26,7 +26,8 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from snapfit.benchmarks.datasets import ensure_dataset
-from snapfit.benchmarks.records import source_digest
+from snapfit.benchmarks.records import PLAN_NAME, source_digest
+from snapfit.dataset.atomic import write_json_atomic
 from snapfit.errors import SnapfitError
 
 _NOT_PASSED = {"table", "out", "tables", "dataset", "robots"}
@@ -94,10 +95,17 @@ def run_preset(cfg: DictConfig) -> dict[str, Any]:
         if key not in datasets:
             datasets[key] = ensure_dataset(OmegaConf.merge(cfg, {"robots": robots}))
     env = dict(os.environ, OMP_NUM_THREADS=str(cfg.bench.threads_per_job))
+    commands = {
+        t: table_command(
+            t, out, datasets[",".join(table_robots(t) or list(cfg.robots))], code, passthrough
+        )
+        for t in tables
+    }
+    # the plan first: `snapfit bench aggregate` of a partial run names the tables not started
+    out.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(out / PLAN_NAME, {"tables": tables, "commands": commands})
     crashed = []
-    for table in tables:
-        dataset = datasets[",".join(table_robots(table) or list(cfg.robots))]
-        args = table_command(table, out, dataset, code, passthrough)
+    for table, args in commands.items():
         print(f"bench: [{table}] snapfit {' '.join(shlex.quote(a) for a in args)}", flush=True)
         rc = subprocess.call([sys.executable, "-m", "snapfit.cli", *args], env=env)
         if rc != 0:

@@ -21,6 +21,7 @@ from snapfit.dataset.atomic import write_json_atomic
 from snapfit.dataset.store import git_sha
 
 RESULT_NAME = "result.json"
+PLAN_NAME = "plan.json"  # a preset run's tables and commands, written before any runs
 RECORD_VERSION = 1
 #: group choices that identify a benchmark cell (from hydra.runtime.choices)
 GROUPS = ("model", "modality", "protocol", "split", "table")
