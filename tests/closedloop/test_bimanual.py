@@ -59,3 +59,24 @@ def test_streaming_encoder_equals_the_batch_sensor_model() -> None:
     st = StreamingJointVel(enc, 7, np.random.default_rng(2))
     stream = np.stack([st.push(qd[10 * k : 10 * k + 10]) for k in range(100)])
     np.testing.assert_allclose(stream, batch, atol=1e-12)
+
+
+def test_vertical_insertion_layout_puts_fr3_in_its_data_posture() -> None:
+    """insert_axis=(0,0,1): arm 1 holds the mate tool-down (the dataset's posture), arm 2
+    pushes upwards from below."""
+    from snapfit.sim.bimanual import Layout, quat_tool_along
+
+    lay = Layout(
+        base_hold=(0, 0, 0.3),
+        base_insert=(0.95, 0, 0),
+        insert_axis=(0, 0, 1),
+        assembly=(0.45, 0, 0.6),
+        rest_hold=(0.45, 0, 0.6),
+        rest_insert=(0.55, 0, 0.5),
+    )
+    w = BimanualWorld(load_part("lens_frame"), lay)
+    w.place_arms((np.array(lay.rest_hold), np.array(lay.rest_insert)))
+    np.testing.assert_allclose(w.u, [0, 0, 1])
+    np.testing.assert_allclose(quat_tool_along(-w.u), [0, 1, 0, 0], atol=1e-12)  # TOOL_DOWN
+    z1 = w.data.site_xmat[w.site[HOLD]].reshape(3, 3)[:, 2]
+    np.testing.assert_allclose(z1, [0, 0, -1], atol=1e-6)

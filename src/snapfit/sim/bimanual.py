@@ -52,12 +52,19 @@ def _v(x: Any) -> str:
     return " ".join(f"{float(a):.9g}" for a in x)
 
 
+def perpendicular(z: np.ndarray) -> np.ndarray:
+    """A unit vector perpendicular to ``z``: 'down' for a horizontal z, world +x for a
+    vertical one (so a tool pointing down gets the data-collection world's TOOL_DOWN)."""
+    ref = np.array([0.0, 0.0, -1.0]) if abs(z[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    x = ref - z * (ref @ z)
+    return x / np.linalg.norm(x)
+
+
 def quat_tool_along(direction: np.ndarray) -> np.ndarray:
-    """wxyz rotating the tool z axis onto ``direction`` (a horizontal unit vector here),
-    with the tool x axis pointing down, so both grippers stand 'upright'."""
+    """wxyz rotating the tool z axis onto ``direction``, the tool x axis along
+    :func:`perpendicular` (grippers 'upright' for a horizontal axis)."""
     z = np.asarray(direction, float) / np.linalg.norm(direction)
-    x = np.array([0.0, 0.0, -1.0])
-    x = x - z * (x @ z)
+    x = perpendicular(z)
     x /= np.linalg.norm(x)
     y = np.cross(z, x)
     q = np.empty(4)
@@ -79,10 +86,15 @@ class Layout:
     approach_gap_mm: float = 6.0  # part interface -> mate entry at staging
     overtravel_mm: float = 6.0  # commanded depth beyond the seat (a compliant push needs it)
     mate_depth_mm: float = 8.0  # tool tip -> groove entry along arm 1's tool axis
+    # insertion direction of the part (world); None: horizontal, from arm 2 towards arm 1
+    insert_axis: tuple[float, float, float] | None = None
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Layout:
-        kw = {k: (tuple(v) if isinstance(v, list | tuple) else float(v)) for k, v in d.items()}
+        kw = {
+            k: (tuple(v) if isinstance(v, list | tuple) else None if v is None else float(v))
+            for k, v in d.items()
+        }
         return cls(**kw)
 
 
@@ -97,9 +109,13 @@ def build_xml(
     hold: RobotSpec, insert: RobotSpec, part: PartSpec, lay: Layout
 ) -> tuple[str, np.ndarray]:
     """MJCF of the cell, plus u (the insertion direction, world)."""
-    u = np.array(lay.base_hold) - np.array(lay.base_insert)
-    u /= np.linalg.norm(u)  # from arm 2 towards arm 1: the part moves along u into the mate
-    yaw = np.arctan2(-u[1], -u[0])  # arm 1 faces arm 2
+    face = np.array(lay.base_insert, float) - np.array(lay.base_hold, float)
+    yaw = np.arctan2(face[1], face[0])  # arm 1 faces arm 2
+    if lay.insert_axis is not None:  # the part moves along u into the mate
+        u = np.asarray(lay.insert_axis, float)
+    else:  # along the line between the bases, from arm 2 towards arm 1
+        u = -face * np.array([1.0, 1.0, 0.0])
+    u = u / np.linalg.norm(u)
     q_base_hold = [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)]
     q_base_ins = [np.cos((yaw + np.pi) / 2), 0, 0, np.sin((yaw + np.pi) / 2)]
     a1 = arm_xml(hold, PREFIX[HOLD], lay.base_hold, q_base_hold)

@@ -45,7 +45,14 @@ from omegaconf import DictConfig, OmegaConf
 
 from snapfit.errors import SnapfitError
 from snapfit.sim import sensors
-from snapfit.sim.bimanual import HOLD, INSERT, BimanualWorld, Layout, StreamingJointVel
+from snapfit.sim.bimanual import (
+    HOLD,
+    INSERT,
+    BimanualWorld,
+    Layout,
+    StreamingJointVel,
+    perpendicular,
+)
 from snapfit.sim.ds import BimanualDS, DSParams
 from snapfit.sim.episode import Episode, save_episode
 from snapfit.sim.parts import load_part
@@ -205,8 +212,7 @@ class _Detector:
 # -- one trial -------------------------------------------------------------------------------
 def _perception_error(rng: np.random.Generator, radius_mm: float, u: np.ndarray) -> np.ndarray:
     """Uniform in a disc of ``radius_mm`` perpendicular to the insertion axis (m)."""
-    a = np.cross(u, [0.0, 0.0, 1.0])
-    a /= np.linalg.norm(a)
+    a = perpendicular(u)
     b = np.cross(u, a)
     r = radius_mm * 1e-3 * np.sqrt(rng.uniform())
     th = rng.uniform(0, 2 * np.pi)
@@ -281,6 +287,7 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
             "depth",
             "gate",
             "xref",
+            "qd",
         )
     }
     detections: list[float] = []
@@ -364,6 +371,7 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
         log["depth"].append(w.iface.depth if w.contact_on else np.nan)
         log["gate"].append(gate)
         log["xref"].append(float(x_ref[INSERT] @ w.u))
+        log["qd"].append(sample.copy())
         if w.t >= t_end - 1e-9:
             break
     wall = time.perf_counter() - loop0
@@ -468,6 +476,8 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
             "gate": np.asarray(log["gate"], float),
             # arm 2's impedance reference along the insertion axis (frozen when it stops)
             "xref_insert_mm": np.asarray(log["xref"]) * 1e3,
+            # what the detector was fed: the holding arm's measured joint velocities (rad/s)
+            **{f"joint_vel_{j}": np.asarray(log["qd"])[:, j] for j in range(n)},
         },
     )
     return TrialResult(metrics, ep, aligned)
