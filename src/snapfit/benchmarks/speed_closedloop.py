@@ -14,7 +14,7 @@ import os
 import time
 from pathlib import Path
 
-CANDIDATES = ("checkpoints/snapnet", "/tmp/cl-ck-snapnet", "/tmp/ck-snapnet")
+CANDIDATES = ("checkpoints/snapnet", "/tmp/ck-snapnet", "/tmp/cl-ck-snapnet-hold")
 
 
 def _find_checkpoint(given: str | None) -> str | None:
@@ -61,11 +61,13 @@ def main(argv: list[str] | None = None) -> None:
         mujoco.mj_step(w.model, w.data)
     bare_us = (time.perf_counter() - t0) / n * 1e6
     load = os.getloadavg()
-    print(f"closed loop, lens_frame, controller=vic, 1 thread, load average {load[0]:.1f}")
+    print(f"closed loop, lens_frame, 1 thread, load average {load[0]:.1f} (machine shared)")
     print(f"  bare mj_step (two arms + parts + welds): {bare_us:.1f} us")
     for name, ov in runs:
         with initialize_config_module("snapfit.conf", version_base="1.3"):
-            cfg = compose("closedloop", overrides=["controller=vic", *ov, *extra])
+            # fixed impedance: the detector streams every 10 ms all episode long (acting on a
+            # detection would only shorten the episode; the cost per step is the same)
+            cfg = compose("closedloop", overrides=["controller=impedance", *ov, *extra])
         c = trial_cfg(cfg)
         sim = wall = 0.0
         p99 = 0.0

@@ -212,7 +212,9 @@ class _Detector:
 # -- one trial -------------------------------------------------------------------------------
 def _perception_error(rng: np.random.Generator, radius_mm: float, u: np.ndarray) -> np.ndarray:
     """Uniform in a disc of ``radius_mm`` perpendicular to the insertion axis (m)."""
-    a = perpendicular(u)
+    # horizontal axis: (u x z, u x (u x z)); vertical: (x, u x x)
+    a = np.cross(u, [0.0, 0.0, 1.0]) if abs(u[2]) < 0.9 else perpendicular(u)
+    a /= np.linalg.norm(a)
     b = np.cross(u, a)
     r = radius_mm * 1e-3 * np.sqrt(rng.uniform())
     th = rng.uniform(0, 2 * np.pi)
