@@ -33,7 +33,9 @@ def test_preset_runs_every_table_as_a_multirun_and_reuses_cells(snapfit, tmp_pat
         assert "model=snapnet hydra.launcher.n_jobs=2\n" in r.stdout
         assert (out / table / "multirun.yaml").is_file()  # a real hydra multirun
         assert (out / table / "tables" / f"{table}.md").is_file()  # its callback ran
-    assert re.search(r"bench: 2 tables, 2 jobs \(2 ok\) in [0-9.]+ s wall", r.stdout), r.stdout
+    assert re.search(
+        r"bench: 2 tables, 2 jobs \(2 ok\) in [0-9.]+ s wall, [0-9]+ CPU s in jobs", r.stdout
+    ), r.stdout
     results = pd.read_csv(out / "tables" / "results.csv")
     assert results["table"].tolist() == ["ablation", "methods"]
     ablation = pd.read_csv(out / "tables" / "ablation.csv").set_index("key")

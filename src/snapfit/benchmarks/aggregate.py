@@ -104,6 +104,7 @@ def aggregate(root: str | Path, *, quiet: bool = False) -> dict[str, Any]:
     written["tables"].append("results")
     counts = ledger["status"].value_counts().to_dict()
     written["status"] = counts
+    written["cpu_s"] = sum(float((r.get("timing") or {}).get("cpu_s") or 0) for r in records)
 
     for spec in SPECS:
         if not has_rows(spec, records):

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import importlib
 import json
+import resource
 import time
 from functools import cache
 from importlib import resources
@@ -96,7 +97,7 @@ def run_job(cfg: DictConfig) -> dict[str, Any]:
     hc = HydraConfig.get()
     job_dir = Path(hc.runtime.output_dir)
     started = time.time()
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), _cpu_s()
     record: dict[str, Any] = {
         "record": RECORD_VERSION,
         "status": "running",
@@ -136,8 +137,16 @@ def run_job(cfg: DictConfig) -> dict[str, Any]:
         record["error"] = error_record(e)
         print(f"bench job {hc.job.num} failed: {record['error']['message']}", flush=True)
     record["timing"]["wall_s"] = round(time.perf_counter() - t0, 3)
+    # CPU seconds of this job (all its threads): a cost that, unlike wall time, does not
+    # grow with other users' load on a shared machine
+    record["timing"]["cpu_s"] = round(_cpu_s() - cpu0, 3)
     write_record(job_dir, record)
     return {"status": record["status"], "job": hc.job.num}
+
+
+def _cpu_s() -> float:
+    ru = resource.getrusage(resource.RUSAGE_SELF)
+    return ru.ru_utime + ru.ru_stime
 
 
 def _plain(metrics: Any) -> dict[str, Any]:

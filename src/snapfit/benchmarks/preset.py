@@ -116,7 +116,8 @@ def run_preset(cfg: DictConfig) -> dict[str, Any]:
     status = ", ".join(f"{n} {s}" for s, n in sorted(written["status"].items()))
     print(
         f"bench: {len(tables)} tables, {written['jobs']} jobs ({status}) in {wall:.1f} s "
-        f"wall (load avg {load0:.1f} at start, {os.getloadavg()[0]:.1f} at end) -> {out}",
+        f"wall, {written['cpu_s']:.0f} CPU s in jobs (load avg {load0:.1f} at start, "
+        f"{os.getloadavg()[0]:.1f} at end) -> {out}",
         flush=True,
     )
     if crashed:

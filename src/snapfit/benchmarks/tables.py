@@ -181,6 +181,7 @@ def results_table(records: list[Record]) -> pd.DataFrame:
                 **{m: metric(rec, m) for m in (*WINDOW_METRICS, "auroc", "auprc", "threshold")},
                 **{m: metric(rec, m) for m in ("tp", "tn", "fp", "fn")},
                 "wall_s": _round((rec.get("timing") or {}).get("wall_s"), 1),
+                "cpu_s": _round((rec.get("timing") or {}).get("cpu_s"), 1),
                 "overrides": overrides(rec),
                 "error": status_note(rec) if rec.get("status") != "ok" else "",
             }
