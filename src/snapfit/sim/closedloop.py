@@ -499,6 +499,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     f = _ms([r["F_max_N"] for r in rows])
     f_pre = _ms([r["F_pre_snap_N"] for r in rows])
     f_post = _ms([r["F_post_snap_N"] for r in rows])
+    f_ok = _ms([r["F_max_N"] for r in rows if r["success"]])
     lat = _ms([r["latency_ms"] for r in rows])
     sync = _ms([r["eps_sync_mm"] for r in rows])
     dec = _ms([r["eps_dec_mm"] for r in rows])
@@ -520,6 +521,8 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "F_max_std_N": f[1],
         "F_pre_snap_mean_N": f_pre[0],
         "F_post_snap_mean_N": f_post[0],
+        "F_max_success_mean_N": f_ok[0],
+        "F_max_success_std_N": f_ok[1],
         "detected": sum(r["detected"] for r in rows),
         "latency_mean_ms": lat[0],
         "latency_std_ms": lat[1],
@@ -610,15 +613,25 @@ def write_table(out: Path, summaries: list[dict[str, Any]]) -> Path:
     # F_max change relative to fixed impedance with the same part (the paper's ~30% claim)
     base = [s for s in summaries if s["controller"] == "impedance"]
     b = base[0]["F_max_mean_N"] if base else float("nan")
-    if np.isfinite(b) and b > 0:
-        lines = [
-            f"- {s['controller']}/{s['detector']}"
-            + (f" ({s['vic_schedule']})" if s["controller"] == "vic" else "")
-            + f": F_max {100 * (s['F_max_mean_N'] / b - 1):+.0f}% vs fixed impedance"
-            for s in summaries
-            if s["controller"] != "impedance" and np.isfinite(s["F_max_mean_N"])
-        ]
-        md += "\n" + "\n".join(lines) + "\n" if lines else ""
+    b_ok = base[0].get("F_max_success_mean_N", float("nan")) if base else float("nan")
+    lines = []
+    for s in summaries:
+        if s["controller"] == "impedance" or not np.isfinite(b) or b <= 0:
+            continue
+        name = f"{s['controller']}/{s['detector']}"
+        name += f" ({s['vic_schedule']})" if s["controller"] == "vic" else ""
+        if s["successes"] == 0 and s["F_max_mean_N"] == 0.0:
+            lines.append(f"- {name}: no insertion (every trial halted before contact)")
+            continue
+        line = f"- {name}: F_max {100 * (s['F_max_mean_N'] / b - 1):+.0f}% vs fixed impedance"
+        ok = s.get("F_max_success_mean_N", float("nan"))
+        if np.isfinite(ok) and np.isfinite(b_ok):
+            line += (
+                f"; successful trials only {ok:.1f} +- {s['F_max_success_std_N']:.1f} N vs "
+                f"{b_ok:.1f} N ({100 * (ok / b_ok - 1):+.0f}%)"
+            )
+        lines.append(line)
+    md += "\n" + "\n".join(lines) + "\n" if lines else ""
     _atomic_text(out / "table.md", head + md)
     buf = io.StringIO()
     wr = csv.DictWriter(buf, fieldnames=list(TABLE_COLS))
@@ -645,31 +658,45 @@ def _save(fig, path: Path) -> None:
     os.replace(tmp, path)
 
 
-def plot_forces(path: Path, groups: list[tuple[str, np.ndarray, float]]) -> None:
-    """Contact force vs time around the true snap onset, one panel per job."""
+def plot_forces(
+    path: Path, groups: list[tuple[str, np.ndarray, np.ndarray, float]], ncols: int = 3
+) -> None:
+    """Contact force in the insertion phase, aligned at the snap-through, one panel per job
+    (title, traces [trials, len(ALIGN_T)], snapped [trials] bool, break force). Trials that
+    never snapped (jam, fracture, halt) are drawn grey, aligned at their episode's end."""
     plt = _plt()
+    ncols = min(ncols, len(groups))
+    nrows = -(-len(groups) // ncols)
     fig, axes = plt.subplots(
-        1, len(groups), figsize=(4.2 * len(groups), 3.4), sharey=True, squeeze=False
+        nrows, ncols, figsize=(4.4 * ncols, 3.3 * nrows), sharey=True, squeeze=False
     )
-    for ax, (title, traces, brk) in zip(axes[0], groups, strict=True):
-        for tr in traces:
-            ax.plot(ALIGN_T, tr, lw=0.8, alpha=0.6)
-        if len(traces) and np.isfinite(traces).any():
+    for ax in axes.ravel()[len(groups) :]:
+        ax.set_visible(False)
+    for ax, (title, traces, snapped, brk) in zip(axes.ravel(), groups, strict=False):
+        for tr, ok in zip(traces, snapped, strict=True):
+            if ok:
+                ax.plot(ALIGN_T, tr, lw=0.8, alpha=0.7)
+            else:
+                ax.plot(ALIGN_T, tr, lw=0.8, color="0.6", ls="--")
+        good = traces[snapped] if snapped.any() else traces[:0]
+        if len(good) and np.isfinite(good).any():
             with warnings.catch_warnings():  # all-NaN columns: no trial there
                 warnings.simplefilter("ignore")
-                mean = np.nanmean(traces, axis=0)
-            ax.plot(ALIGN_T, mean, "k", lw=1.5, label="mean")
+                mean = np.nanmean(good, axis=0)
+            ax.plot(ALIGN_T, mean, "k", lw=1.5, label="mean (snapped)")
         ax.axhline(brk, color="r", ls="--", lw=1, label="break force")
         ax.axvline(0, color="k", ls=":", lw=0.8)
-        ax.set_title(title, fontsize=9)
-        ax.set_xlabel("time from snap-through (s), insertion phase")
-        ok = np.isfinite(traces)
-        if ok.any():
-            cols = np.flatnonzero(ok.any(axis=0))
-            ax.set_xlim(ALIGN_T[cols[0]], ALIGN_T[cols[-1]])
+        n_ok = int(snapped.sum())
+        ax.set_title(f"{title}: {n_ok}/{len(snapped)} snapped", fontsize=9)
+        ax.set_xlabel("time from snap-through (s)")
+        fin = np.isfinite(traces)
+        if fin.any():
+            cols = np.flatnonzero(fin.any(axis=0))
+            ax.set_xlim(max(ALIGN_T[cols[0]], -6.0), ALIGN_T[cols[-1]])
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("contact force (N)")
-    axes[0][0].legend(fontsize=8)
+    for r in range(nrows):
+        axes[r][0].set_ylabel("contact force (N)")
+    axes[0][0].legend(fontsize=7)
     fig.tight_layout()
     _save(fig, path)
 
@@ -752,9 +779,10 @@ def run_job(
     write_table(out, [summary])
     if plots:
         title = f"{c.controller.name} / {c.detector.label}"
+        snapped = np.array([r["snap_s"] is not None for r in rows])
+        traces = np.stack([r[1] for r in res])
         plot_forces(
-            out / "contact_force.png",
-            [(title, np.stack([r[1] for r in res]), load_part(c.part).break_N)],
+            out / "contact_force.png", [(title, traces, snapped, load_part(c.part).break_N)]
         )
         plot_schedules(out / "vic_schedule.png", c.vic)
     return summary
@@ -795,14 +823,15 @@ def aggregate_sweep(sweep_dir: Path) -> Path | None:
     sums, groups = [], []
     for j in jobs:
         doc = json.loads((j / "summary.json").read_text())
-        s = doc["summary"]
+        s = summarise(doc["trials"])  # from the per-trial rows: one definition of every column
         sums.append(s)
         f = j / "aligned_force.npy"
         if f.is_file():
             title = f"{s['controller']} / {s['detector']}"
             if s["controller"] == "vic":
                 title += f" ({s['vic_schedule']})"
-            groups.append((title, np.load(f), load_part(s["part"]).break_N))
+            snapped = np.array([r["snap_s"] is not None for r in doc["trials"]])
+            groups.append((title, np.load(f), snapped, load_part(s["part"]).break_N))
     path = write_table(Path(sweep_dir), sums)
     if groups:
         plot_forces(Path(sweep_dir) / "contact_force.png", groups)
