@@ -64,3 +64,11 @@ def test_aggregate_bad_dir_is_one_line(snapfit, tmp_path: Path):
     r = snapfit("bench", "aggregate", f"dir={tmp_path / 'nope'}", cwd=tmp_path)
     assert r.returncode == 2
     assert len(r.stderr.strip().splitlines()) == 1 and "no such sweep directory" in r.stderr
+
+
+def test_unknown_table_in_a_preset_is_one_line(snapfit, tmp_path: Path):
+    r = snapfit(
+        "bench", "preset=tiny", "bench.tables=[nope]", f"out={tmp_path / 'b'}", cwd=tmp_path
+    )
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert r.stderr.strip().startswith("snapfit: unknown tables ['nope']; known: ablation")

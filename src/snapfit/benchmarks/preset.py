@@ -74,6 +74,14 @@ def run_preset(cfg: DictConfig) -> dict[str, Any]:
     tables = [chosen] if chosen else list(cfg.bench.tables)
     if not tables:
         raise SnapfitError("no tables to run: give table=<name> or a preset with bench.tables")
+    known = sorted(
+        f.name.removesuffix(".yaml")
+        for f in resources.files("snapfit.conf").joinpath("table").iterdir()
+        if f.name.endswith(".yaml")
+    )
+    unknown = [t for t in tables if t not in known]
+    if unknown:
+        raise SnapfitError(f"unknown tables {unknown}; known: {', '.join(known)}")
     out = Path(cfg.out)
     if out.exists() and any(out.iterdir()):
         raise SnapfitError("output directory is not empty; give a new out=DIR", out)
