@@ -69,7 +69,7 @@ def bars(spec: TableSpec, df: pd.DataFrame, path: Path, metric: str = "f1") -> P
     ax.set_ylim(0, 1.05)
     ax.set_ylabel(metric.upper() if len(metric) < 4 else metric)
     ax.set_title(spec.title, fontsize=9)
-    ax.legend(fontsize=8, loc="lower right")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))  # clear of the bars
     ax.grid(axis="y", alpha=0.3)
     return _save(fig, path)
 
