@@ -56,7 +56,9 @@ class Dataset:
     def trials(self) -> pd.DataFrame:
         """The trial table, indexed by trial_id."""
         df = pq.read_table(self.path / "meta" / "trials.parquet").to_pandas()
-        return df.set_index("trial_id", drop=False)
+        df = df.set_index("trial_id", drop=False)
+        df.index.name = None  # keep `trial_id` unambiguous as a column (sort_values, merges)
+        return df
 
     @property
     def channel_names(self) -> list[str]:
