@@ -50,3 +50,4 @@ def test_cache_stays_bounded(tiny_dataset: Path) -> None:
         wd[i]
         assert wd._cached <= max(2000, max(x.nbytes for x in wd._cache.values()))
     assert wd.reads == len(set(wd.trial_ids.tolist()))  # trial-ordered: each trial read once
+    assert len(wd._ds._files) <= wd.max_open_files

@@ -2,11 +2,12 @@
 
 Only the window index (trial, start, label; computed from ``meta/`` alone) lives
 in memory. Samples are read one trial at a time (one Parquet row group) and kept
-in a small LRU cache bounded by ``cache_bytes``, so a dataset larger than RAM
-works. Each DataLoader worker opens its own file handles after the fork; the
-cache is per worker. ``trial_order(...)`` gives an epoch order that visits
-trials in (shuffled) blocks so the cache hits; plain random shuffling works too
-but re-reads trials.
+in a small LRU cache bounded by ``cache_bytes``, with at most ``max_open_files``
+Parquet files open, so a dataset larger than RAM works. Each DataLoader worker
+opens its own file handles after the fork; the cache is per worker.
+``trial_order(...)`` gives an epoch order that visits files and trials in
+(shuffled) blocks so the cache hits; plain random shuffling works too but
+re-reads trials.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ class WindowDataset(TorchDataset):
         normalizer: Normalizer | None = None,
         seed: int = 0,
         cache_bytes: int = 64 << 20,
+        max_open_files: int = 2,
     ) -> None:
         ds = dataset if isinstance(dataset, Dataset) else Dataset(dataset)
         self.path = ds.path
@@ -53,8 +55,11 @@ class WindowDataset(TorchDataset):
         self.trial_ids = idx["trial_id"].to_numpy(np.int64)
         self.starts = idx["start"].to_numpy(np.int64)
         self.labels = idx["label"].to_numpy(np.int8)
+        files = dict(zip(trials["trial_id"].astype(int), trials["file"], strict=True))
+        self.files = np.array([files[int(t)] for t in self.trial_ids], dtype=object)
         self.normalizer = normalizer
         self.cache_bytes = int(cache_bytes)
+        self.max_open_files = max(int(max_open_files), 1)
         self._reset_process_state()
 
     def _reset_process_state(self) -> None:
@@ -81,6 +86,12 @@ class WindowDataset(TorchDataset):
         if self._ds is None:
             self._ds = Dataset(self.path)
         _, x, _ = self._ds.read_arrays(tid, self.channels)
+        # The reader keeps every Parquet file it opened (~1.4 MB of footer metadata each
+        # on the paper preset) for its lifetime, so memory would grow with the number of
+        # data files; keep only the most recently opened few.
+        open_files = self._ds._files
+        while len(open_files) > self.max_open_files:
+            open_files.pop(next(iter(open_files)))
         x = self.normalizer(x) if self.normalizer is not None else np.nan_to_num(x, nan=0.0)
         self.reads += 1
         self._cache[tid] = x
@@ -97,14 +108,16 @@ class WindowDataset(TorchDataset):
         return w, torch.tensor(float(self.labels[i]))
 
     def trial_order(self, shuffle: bool = True, seed: int = 0) -> list[int]:
-        """Indices grouped by trial: trials in a seeded random order, windows shuffled
-        within each trial. Pass as ``sampler=`` to a DataLoader."""
+        """Indices grouped by data file, then by trial: files and the trials in each in a
+        seeded random order, windows shuffled within each trial, so the trial cache hits
+        and few files are open at once. Pass as ``sampler=`` to a DataLoader."""
         rng = np.random.default_rng([seed, 3])
-        srt = np.argsort(self.trial_ids, kind="stable")
-        blocks = np.split(srt, np.flatnonzero(np.diff(self.trial_ids[srt])) + 1)
-        order = rng.permutation(len(blocks)) if shuffle else np.arange(len(blocks))
         out: list[int] = []
-        for b in order:
-            blk = blocks[b]
-            out += (rng.permutation(blk) if shuffle else blk).tolist()
+        files = sorted(set(self.files.tolist()))
+        for f in rng.permutation(files) if shuffle else files:
+            in_file = np.flatnonzero(self.files == f)
+            tids = np.unique(self.trial_ids[in_file])
+            for tid in rng.permutation(tids) if shuffle else tids:
+                blk = in_file[self.trial_ids[in_file] == tid]
+                out += (rng.permutation(blk) if shuffle else blk).tolist()
         return out
