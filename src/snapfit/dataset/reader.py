@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections import OrderedDict
 from functools import cached_property
 from pathlib import Path
 from typing import Any
@@ -42,7 +43,10 @@ class Dataset:
             )
         self.channels: list[Channel] = channels_from_table(self.info["channels"])
         self.sample_rate_hz = float(self.info["sample_rate_hz"])
-        self._files: dict[str, pq.ParquetFile] = {}
+        # Open files keep their footer (~1 MB for hundreds of row groups) in memory:
+        # an LRU bounded by ``max_open_files`` keeps a long scan's memory flat.
+        self.max_open_files = 4
+        self._files: OrderedDict[str, pq.ParquetFile] = OrderedDict()
         self._starts: dict[str, np.ndarray] = {}
 
     def __repr__(self) -> str:
@@ -92,8 +96,12 @@ class Dataset:
             raise SnapfitError(f"no trial {trial_id}", self.path) from None
 
     def _parquet(self, rel: str) -> pq.ParquetFile:
-        if rel not in self._files:
+        if rel in self._files:
+            self._files.move_to_end(rel)
+        else:
             self._files[rel] = pq.ParquetFile(self.path / rel)
+            while len(self._files) > self.max_open_files:
+                self._files.popitem(last=False)
         return self._files[rel]
 
     def _resolve_columns(self, channels: list[str] | str | None) -> list[str]:

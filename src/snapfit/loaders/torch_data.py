@@ -85,13 +85,8 @@ class WindowDataset(TorchDataset):
             return self._cache[tid]
         if self._ds is None:
             self._ds = Dataset(self.path)
+            self._ds.max_open_files = self.max_open_files  # each open footer is ~1.4 MB
         _, x, _ = self._ds.read_arrays(tid, self.channels)
-        # The reader keeps every Parquet file it opened (~1.4 MB of footer metadata each
-        # on the paper preset) for its lifetime, so memory would grow with the number of
-        # data files; keep only the most recently opened few.
-        open_files = self._ds._files
-        while len(open_files) > self.max_open_files:
-            open_files.pop(next(iter(open_files)))
         x = self.normalizer(x) if self.normalizer is not None else np.nan_to_num(x, nan=0.0)
         self.reads += 1
         self._cache[tid] = x
