@@ -306,7 +306,7 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     loop0 = time.perf_counter()
     for _ in range(n_ticks):
         pos = w.ee_pos()
-        cmd = ds.step(pos)
+        cmd = ds.step(pos, x_ref)
         if cmd.switched:
             if cmd.phase == 2:  # pick-up done: close both grippers
                 w.grasp(HOLD)
