@@ -312,6 +312,12 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
                 w.grasp(HOLD)
                 w.grasp(INSERT)
             elif cmd.phase == 3:
+                # The holding arm holds its posture too: null-space target := its joints now.
+                # Left at the rest pose's IK (place_arms), the 7-DoF arm's posture spring
+                # drags its redundant joints (0, 2, 3, 5, 6) at 1-2 mrad/s through the whole
+                # hold, 10-20x the encoder noise; the dataset's arms sit at their posture
+                # target and never do that, so the detector took the drift for an event.
+                w.ctl[HOLD].q_post = w.data.qpos[w.hold_qadr].copy()
                 w.contact_on = True
                 t_phase3 = w.t
                 t_end = min(t_end, w.t + c.phase3_timeout_s)
