@@ -108,22 +108,21 @@ def test_planner_runs_three_phases_with_mm_tracking() -> None:
     assert phase_of(k1[1], k1[0], k1[1]) == 1.0 and phase_of(k0[2], k0[2], k0[3]) == 1.0
 
 
-def test_holding_arm_reference_converges_to_its_keyframe() -> None:
-    """Phase 3: the switch at z > 0.99 leaves arm 1's reference short of p1^(3); its
-    setpoint is the keyframe p1^(3) = p1^(4), so the reference converges there (eq. 6 on
-    the reference), while a push on the arm itself does not move the reference."""
+def test_holding_arm_converges_to_its_keyframe_until_stopped() -> None:
+    """Phase 3: the switch at z > 0.99 leaves arm 1 short of p1^(3); its setpoint is the
+    keyframe p1^(3) = p1^(4) and it converges there (eq. 6); once stopped it holds."""
     k0 = np.array([[0.3, 0.0, 0.5], [0.35, 0.0, 0.3], [0.5, 0.0, 0.35], [0.5, 0.0, 0.35]])
     k1 = np.array([[0.9, 0.1, 0.5], [0.8, 0.0, 0.3], [0.6, 0.0, 0.35], [0.56, 0.0, 0.35]])
     q = np.tile([1.0, 0, 0, 0], (4, 1))
     ds = BimanualDS([k0, k1], [q, q], P)
     ds.phase = 3
-    short = k0[1] + 0.991 * (k0[2] - k0[1])  # 1 mm-ish short of p1^(3), like at the switch
-    ref = np.stack([short, k1[2]])
-    pushed = ref[0] + np.array([-0.002, 0.0, 0.0])  # the arm itself is pushed 2 mm back
-    for _ in range(1000):  # 10 s
-        cmd = ds.step(np.stack([pushed, ref[1]]), ref)
-        ref = ref + cmd.vel / P.rate_hz
+    short = k0[1] + 0.991 * (k0[2] - k0[1])  # ~1.5 mm short of p1^(3), like at the switch
+    pos = np.stack([short, k1[2]])
+    for _ in range(1000):  # 10 s, kinematic arms
+        cmd = ds.step(pos)
+        assert not cmd.active[0] and cmd.z_next[0] == 1.0
+        pos = pos + cmd.vel / P.rate_hz
     assert np.linalg.norm(short - k0[3]) > 1e-3
-    assert np.linalg.norm(ref[0] - k0[3]) < 1e-6
-    ds.stop(0)  # a stopped arm's reference freezes
-    assert np.all(ds.step(np.stack([pushed, ref[1]]), ref).vel[0] == 0.0)
+    assert np.linalg.norm(pos[0] - k0[3]) < 1e-5
+    ds.stop(0)  # terminated: no command, whatever pushes it
+    assert np.all(ds.step(pos + [0.002, 0.0, 0.0]).vel[0] == 0.0)

@@ -56,6 +56,7 @@ layout:                   # work cell (m, world); assumed bench layout, arms fac
 episode:
   settle_s: 1.0           # keep simulating this long after the insertion ends / VIC triggers
   phase3_timeout_s: 40.0  # insertion phase longer than this: stuck (no snap)
+  hold_lock_mm: 1.0       # arm 1 converges to p1^(4) (DS) until arm 2 is this close to contact
   max_s: 150.0
 
 hydra:

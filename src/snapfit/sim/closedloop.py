@@ -114,6 +114,7 @@ class TrialCfg:
     robots: tuple[str, str] = ("fr3", "heal")
     settle_s: float = 1.0
     phase3_timeout_s: float = 40.0
+    hold_lock_mm: float = 1.0  # arm 1 stops converging this far before the planned contact
     max_s: float = 150.0
 
 
@@ -147,6 +148,7 @@ def trial_cfg(cfg: DictConfig) -> TrialCfg:
             robots=tuple(c["robots"]),  # type: ignore[arg-type]
             settle_s=float(c["episode"]["settle_s"]),
             phase3_timeout_s=float(c["episode"]["phase3_timeout_s"]),
+            hold_lock_mm=float(c["episode"].get("hold_lock_mm", 1.0)),
             max_s=float(c["episode"]["max_s"]),
         )
     except (TypeError, ValueError) as e:
@@ -306,7 +308,7 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     loop0 = time.perf_counter()
     for _ in range(n_ticks):
         pos = w.ee_pos()
-        cmd = ds.step(pos, x_ref)
+        cmd = ds.step(pos)
         if cmd.switched:
             if cmd.phase == 2:  # pick-up done: close both grippers
                 w.grasp(HOLD)
@@ -345,8 +347,14 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
                 t_snap = w.t
         sample = sensor.push(block)
         gate = ds.phase == 3
+        moved = float((w.ee_pos()[INSERT] - kf[INSERT][2]) @ w.u) if gate else 0.0
+        # The holding arm has converged to p1^(4) during the approach (DS, eq. 6 on its
+        # measured pose); it keeps that reference from hold_lock_mm before the planned
+        # contact on, so the insertion meets its impedance, not an integrator.
+        lock = moved >= (c.layout.approach_gap_mm - c.hold_lock_mm) * 1e-3
+        if gate and lock and not ds.stopped[HOLD]:
+            ds.stop(HOLD)
         if gate and c.detector.gate == "approach":
-            moved = float((w.ee_pos()[INSERT] - kf[INSERT][2]) @ w.u)
             gate = moved >= (c.layout.approach_gap_mm - c.detector.gate_mm) * 1e-3
         p, event, step_s = det.step(w.t, sample, gate, t_snap)
         if step_s:

@@ -19,7 +19,7 @@ about) are integrated by :func:`integrate_phases` / :func:`integrate_tracking`.
 
 Keyframes p^(1..4) per arm and the three task phases follow "Experimental Setup":
 phase 1 p1->p2 (coupled), phase 2 p2->p3 (coupled), phase 3 arm 1 holds
-p^(4) = p^(3) (its reference converges to that keyframe), arm 2 moves p3->p4
+p^(4) = p^(3) (converging to that keyframe), arm 2 moves p3->p4
 (kappa = 0). A phase ends when every
 *active* arm has z_i > switch_z (0.99).
 """
@@ -195,17 +195,15 @@ class BimanualDS:
         z = np.where(length > 1e-9, dist / np.maximum(length, 1e-12), 1.0)
         return np.clip(z, 0.0, 1.0)
 
-    def step(self, pos: np.ndarray, ref: np.ndarray | None = None) -> DSCommand:
+    def step(self, pos: np.ndarray) -> DSCommand:
         """One DS tick from measured EE positions ``pos`` [n, 3].
 
-        ``ref`` [n, 3]: the arms' current impedance references (what ``vel`` integrates
-        into). A holding arm (point segment p^(3) = p^(4)) converges its *reference* to the
-        keyframe with eq. 6, ``ref' = -alpha(E) (ref - p^(4))``: its setpoint is the
-        keyframe, not wherever the reference was at the switch (z > 0.99 leaves up to 1 %
-        of the transport segment unfinished), and the law acts on the reference rather than
-        the measured position, so the inserting arm's push meets the holding arm's
-        impedance, not an integrator winding up against it. Without ``ref`` a holding arm
-        gets zero velocity (its reference stays where it is).
+        A holding arm (point segment p^(3) = p^(4)) follows eq. 6 towards its setpoint
+        gamma_i = p^(4), like every arm: the switch at z > 0.99 leaves up to 1 % of its
+        transport segment unfinished, which this closes. The command integrates the measured
+        error into the impedance reference (that is what cancels the arm's steady
+        reference-to-pose offset), so it would also wind up against the inserting arm's
+        push: the caller terminates it with :meth:`stop` before contact.
         """
         p = self.params
         pos = np.asarray(pos, float)
@@ -236,14 +234,9 @@ class BimanualDS:
         err_vec = pos - tgt
         e = np.sqrt((err_vec**2).sum(axis=1))
         vel = -adaptive_gain(e, p)[:, None] * err_vec
-        # A stopped arm is terminated (its reference freezes). A holding arm converges its
-        # reference to its setpoint gamma_i = p^(4) (see the docstring).
-        vel[hold] = 0.0
-        holding = ~act & ~self.stopped
-        if ref is not None and holding.any():
-            r_err = np.asarray(ref, float)[holding] - tgt[holding]
-            r_e = np.sqrt((r_err**2).sum(axis=1))
-            vel[holding] = -adaptive_gain(r_e, p)[:, None] * r_err
+        # A stopped arm is terminated (its reference freezes); a holding arm's phase stays
+        # at 1 but it still converges to gamma_i = p^(4) (see the docstring).
+        vel[self.stopped] = 0.0
         return DSCommand(self.phase, self.kappa, z, z_next, tgt, vel, quat, e, act, switched)
 
 
