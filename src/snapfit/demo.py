@@ -33,23 +33,17 @@ def snapfit(*args: str, log: list[str], env: dict[str, str] | None = None) -> No
         raise SnapfitError(f"demo stage failed (exit {r.returncode}): {shown}")
 
 
-def bench_checkpoint(bench: Path, model: str = "snapnet") -> Path:
-    """The checkpoint the methods table trained for ``model`` (reused by the closed loop)."""
+def bench_run(bench: Path, model: str = "snapnet") -> tuple[Path, Path]:
+    """(checkpoint, dataset) of the benchmark job that trained ``model`` on segmented
+    windows: the closed loop and the recordings reuse them instead of training again."""
     for rec_path in sorted(bench.glob("*/*/result.json")):
         rec = json.loads(rec_path.read_text())
         ck = rec_path.parent / "run" / "checkpoint"
         choices = rec.get("choices", {})
         wanted = choices.get("model") == model and choices.get("protocol") == "segmented"
         if rec.get("status") == "ok" and wanted and ck.is_dir():
-            return ck
+            return ck, Path(rec["dataset"]["path"])
     raise SnapfitError(f"the benchmark trained no {model} checkpoint", bench)
-
-
-def bench_dataset(cache: Path) -> Path:
-    found = sorted(p.parent.parent for p in cache.glob("datasets/*/meta/info.json"))
-    if not found:
-        raise SnapfitError("the benchmark synthesised no dataset", cache)
-    return found[0]
 
 
 def _md_file(path: Path) -> str:
@@ -132,9 +126,8 @@ def main(cfg: DictConfig) -> dict[str, Any]:
         f"synth.seed={cfg.seed}",
         env={"SNAPFIT_CACHE": str(cache)},
     )
-    dataset = bench_dataset(cache)
+    snapnet, dataset = bench_run(work / "bench")
     (work / "dataset").symlink_to(dataset.relative_to(work))
-    snapnet = bench_checkpoint(work / "bench")
     stage(
         "closed loop",
         "closedloop",
