@@ -65,10 +65,15 @@ def build_report(work: Path, cfg: DictConfig, log: list[str], timings: dict[str,
         f"robots {', '.join(ds.info['robots'])}, outcomes {ds.info['counts']['by_outcome']}.",
         "",
     ]
-    tables = sorted((work / "bench" / "tables").glob("*.md"))
-    lines += ["## Benchmark tables (ours beside the paper's)", ""]
-    for t in tables:
-        lines += [_md_file(t), ""]
+    plan = json.loads((work / "bench" / "plan.json").read_text())
+    lines += [
+        "## Benchmark tables (ours beside the paper's)",
+        "",
+        "Every job's full metrics, timings and overrides: `bench/tables/results.md`.",
+        "",
+    ]
+    for name in plan["tables"]:
+        lines += [_md_file(work / "bench" / "tables" / f"{name}.md"), ""]
     lines += [
         "## Closed loop: lens into eyewear frame",
         "",
