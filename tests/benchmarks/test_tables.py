@@ -99,6 +99,16 @@ def test_part_counts_per_robot_and_overall_recall():
     assert by.loc["overall", "detection rate"] == "33.3%"
     assert by.loc["overall", "detection rate (paper)"] == "82.6%"
 
+    # a part the paper lacks: the overall recall is also given over the paper's parts
+    per_trial.append(
+        {"trial_id": 6, "part": "annular_custom", "onsets": 1, "detected": 1, "robot": "heal"}
+    )
+    by = tables.build(tables.SPEC_BY_NAME["detection_heal"], [r]).set_index("key")
+    assert by.loc["overall_paper", "detection rate"] == "33.3%"
+    assert by.loc["overall_paper", "detection rate (paper)"] == "82.6%"
+    assert by.loc["overall", "detection rate"] == "50.0%"
+    assert by.loc["overall", "detection rate (paper)"] == "-"
+
 
 def test_learning_curve_mean_std_over_folds_of_unequal_length():
     spec = tables.SPEC_BY_NAME["learning_curve"]

@@ -260,19 +260,27 @@ def parts_table(spec: TableSpec, records: list[Record]) -> pd.DataFrame:
                     "job": job_name(rec),
                 }
             )
-        total_d = sum(d for d, _ in counts.values())
-        total_n = sum(n for _, n in counts.values())
         paper_overall = spec.paper.get("overall_recall")
-        rows.append(
-            {
-                "part": "Overall recall",
-                "key": "overall",
-                "detection rate": f"{100.0 * total_d / total_n:.1f}%" if total_n else "-",
-                "detection rate (paper)": f"{100 * paper_overall:.1f}%" if paper_overall else "-",
-                "status": status_note(rec),
-                "job": job_name(rec),
-            }
-        )
+        overall = [("Overall recall", "overall", counts)]
+        if set(counts) - set(paper_rows):  # also over the paper's parts only, comparable
+            shared = {p: c for p, c in counts.items() if p in paper_rows}
+            overall.insert(0, ("Overall recall, the paper's parts", "overall_paper", shared))
+        for label, key, subset in overall:
+            total_d = sum(d for d, _ in subset.values())
+            total_n = sum(n for _, n in subset.values())
+            rows.append(
+                {
+                    "part": label,
+                    "key": key,
+                    "detection rate": f"{100.0 * total_d / total_n:.1f}%" if total_n else "-",
+                    # the paper's overall recall is over its own parts
+                    "detection rate (paper)": f"{100 * paper_overall:.1f}%"
+                    if paper_overall and (key == "overall_paper" or len(overall) == 1)
+                    else "-",
+                    "status": status_note(rec) if key == "overall" else "",
+                    "job": job_name(rec),
+                }
+            )
     return pd.DataFrame(rows, dtype=object)  # object: counts stay ints, gaps stay None
 
 
