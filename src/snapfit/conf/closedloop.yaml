@@ -43,7 +43,8 @@ vic:                      # paper "Experimental Setup"
 layout:                   # work cell (m, world); assumed bench layout, arms facing each other
   base_hold: [0.0, 0.0, 0.0]
   base_insert: [1.1, 0.0, 0.0]
-  assembly: [0.52, 0.0, 0.40]     # arm 1's tool tip while it holds the mate (p1^(3) = p1^(4))
+  assembly: [0.52, 0.0, 0.50]     # arm 1's tool tip while it holds the mate (p1^(3) = p1^(4));
+                                  # at z = 0.40 the FR3 cannot point its tool at arm 2 (IK fails)
   rest_hold: [0.40, -0.12, 0.48]  # p1^(1)
   rest_insert: [0.72, 0.12, 0.48] # p2^(1)
   fixture_hold: [0.46, -0.08, 0.36]   # p1^(2): where the mate is picked

@@ -78,7 +78,7 @@ class Layout:
 
     base_hold: tuple[float, float, float] = (0.0, 0.0, 0.0)
     base_insert: tuple[float, float, float] = (1.1, 0.0, 0.0)
-    assembly: tuple[float, float, float] = (0.52, 0.0, 0.40)  # arm 1's tool tip at staging
+    assembly: tuple[float, float, float] = (0.52, 0.0, 0.50)  # arm 1's tool tip at staging
     rest_hold: tuple[float, float, float] = (0.40, -0.12, 0.48)
     rest_insert: tuple[float, float, float] = (0.72, 0.12, 0.48)
     fixture_hold: tuple[float, float, float] = (0.46, -0.08, 0.36)

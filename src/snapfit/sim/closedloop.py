@@ -48,10 +48,12 @@ from snapfit.sim import sensors
 from snapfit.sim.bimanual import (
     HOLD,
     INSERT,
+    PREFIX,
     BimanualWorld,
     Layout,
     StreamingJointVel,
     perpendicular,
+    solve_ik,
 )
 from snapfit.sim.ds import BimanualDS, DSParams
 from snapfit.sim.episode import Episode, save_episode
@@ -237,6 +239,21 @@ def keyframes(w: BimanualWorld, delta: np.ndarray) -> list[np.ndarray]:
     return [k1, k2]
 
 
+def check_reach(w: BimanualWorld, kf: list[np.ndarray]) -> None:
+    """Every keyframe must be reachable with the task's tool orientation: an unreachable
+    one leaves the arm at its joint limits with the tool tilted (at assembly z = 0.40 m the
+    FR3 sat 118 mrad off, which moved the groove entry ~0.9 mm sideways: jams)."""
+    for i in (HOLD, INSERT):
+        for j in range(4):
+            try:
+                solve_ik(w.model, w.specs[i], PREFIX[i], kf[i][j], w.quat[i])
+            except RuntimeError as e:
+                raise SnapfitError(
+                    f"keyframe p{i + 1}^({j + 1}) {np.round(kf[i][j], 3).tolist()} is out of "
+                    f"{w.robots[i]}'s reach with the tool along the insertion axis ({e})"
+                ) from None
+
+
 @dataclass
 class TrialResult:
     metrics: dict[str, Any]
@@ -255,6 +272,7 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     rng = np.random.default_rng([c.seed, trial])
     delta = _perception_error(rng, c.misalignment_mm, w.u)
     kf = keyframes(w, delta)
+    check_reach(w, kf)
     w.place_arms((kf[HOLD][0], kf[INSERT][0]))
     quats = [np.tile(w.quat[i], (4, 1)) for i in (HOLD, INSERT)]
     ds = BimanualDS(kf, quats, c.ds)
