@@ -197,6 +197,7 @@ class _Detector:
             self.threshold = float(det.threshold)
             self.stream = StreamingDetector(det, refractory_s=cfg.refractory_s)
         self.fired = False
+        self.armed = False
 
     def step(
         self, t: float, sample: np.ndarray, gate_open: bool, onset: float | None
@@ -209,7 +210,15 @@ class _Detector:
             self.fired |= hit
             return float(hit), hit, 0.0
         assert self.stream is not None and self.index is not None
-        out = self.stream.step(sample[self.index].astype(np.float32), gate_open=gate_open)
+        # Armed only once p has been below threshold with the gate open: an event is an
+        # onset, and a p already high when listening starts (the holding arm still settling
+        # from transport) is not one. Without this, a checkpoint fired on the first gated
+        # sample (p 0.89 at the gate opening, 0.002 a quarter second later; trial 0).
+        out = self.stream.step(
+            sample[self.index].astype(np.float32), gate_open=gate_open and self.armed
+        )
+        if gate_open and out.p < self.threshold:
+            self.armed = True
         return float(out.p), bool(out.event), float(out.latency_s)
 
 
