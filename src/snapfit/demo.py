@@ -133,13 +133,33 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     )
     snapnet, dataset = bench_run(work / "bench")
     (work / "dataset").symlink_to(dataset.relative_to(work))
+    # In the closed loop SnapNet listens to the arm that HOLDS the frame. A detector trained
+    # on insert-role data reads a still arm as the stop after a snap (it false-triggers), so
+    # the loop gets one trained on hold-role trials, as a lab would record for this setup.
+    stage(
+        "synthesise hold-role data",
+        "synth",
+        f"preset={cfg.preset}",
+        "role=hold",
+        f"seed={cfg.seed}",
+        f"out={work / 'hold-dataset'}",
+    )
+    stage(
+        "train SnapNet (hold role)",
+        "train",
+        "model=snapnet",
+        f"dataset={work / 'hold-dataset'}",
+        f"out={work / 'snapnet-hold'}",
+        f"train.seed={cfg.seed}",
+        *[f"train.{k}={v}" for k, v in cfg.snapnet_train.items()],
+    )
     stage(
         "closed loop",
         "closedloop",
         "-m",
         "controller=position,impedance,vic",
         "detector=checkpoint",
-        f"detector.path={snapnet}",
+        f"detector.path={work / 'snapnet-hold'}",
         f"trials={cfg.closedloop_trials}",
         f"seed={cfg.seed}",
         f"workers={cfg.workers}",

@@ -1,6 +1,6 @@
 # snapfit demo: the whole story on a small synthetic dataset, in minutes on a laptop.
-#   synthesise -> bench tables (every model, every modality, streaming) -> SnapNet checkpoint
-#   -> closed-loop lens-frame comparison (position / fixed impedance / VIC + SnapNet)
+#   synthesise + bench tables (every model, every modality, streaming) -> hold-role data and
+#   SnapNet -> closed-loop lens-frame comparison (position / fixed impedance / VIC + SnapNet)
 #   -> report/ with report.md, PNGs and .rrd recordings
 defaults:
   - _base
@@ -10,6 +10,9 @@ out: report            # the report directory (replaced as a whole at the end)
 seed: 0                # one seed for every stage: same seed -> same numbers
 preset: quick          # dataset + bench scale (conf/preset/<name>.yaml)
 closedloop_trials: 5   # lens-frame episodes per insertion scheme (paper: 15)
-snapnet_epochs: 30     # the closed loop's SnapNet checkpoint (early stopping on val F1)
+snapnet_train:         # the closed loop's SnapNet (trained on hold-role trials)
+  epochs: 12
+  patience: 4
+  max_windows: 4000
 highlight_trials: 2    # test trials recorded to .rrd with the detector's predictions
 workers: 2             # processes for synthesis and the closed loop
