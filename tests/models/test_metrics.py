@@ -72,6 +72,9 @@ def test_streaming_detector_events_follow_the_same_rule() -> None:
         def _proba_normed(self, z: np.ndarray) -> np.ndarray:
             return z[:, -1, 0].astype(np.float64)
 
+        # never trained or saved here
+        _fit_normed = _save_state = _load_state = None
+
     det = Last()
     det.channels, det.window, det.threshold = ["a"], 3, 0.5
     det.normalizer = Normalizer(["a"], np.zeros(1, np.float32), np.ones(1, np.float32))

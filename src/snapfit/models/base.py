@@ -11,6 +11,7 @@ import copy
 import json
 import pickle  # only for the exception type weights_only loading raises
 import time
+from abc import ABC, abstractmethod
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, ClassVar
@@ -61,7 +62,7 @@ def focal_loss_np(p: np.ndarray, y: np.ndarray, alpha: float, gamma: float) -> f
     return float((pos + neg).mean()) if len(p) else 0.0
 
 
-class Detector:
+class Detector(ABC):
     """Base class. Subclasses set ``name`` and implement ``_fit_normed`` /
     ``_proba_normed`` plus their own state save/load."""
 
@@ -147,19 +148,19 @@ class Detector:
         return BufferStreamer(self)
 
     # -- to implement ----------------------------------------------------------
+    @abstractmethod
     def _fit_normed(
         self, train: WindowSet, val: WindowSet, cfg: TrainConfig, test: WindowSet | None
-    ) -> list[dict]:
-        raise NotImplementedError
+    ) -> list[dict]: ...
 
-    def _proba_normed(self, z: np.ndarray) -> np.ndarray:
-        raise NotImplementedError
+    @abstractmethod
+    def _proba_normed(self, z: np.ndarray) -> np.ndarray: ...
 
-    def _save_state(self, d: Path) -> None:
-        raise NotImplementedError
+    @abstractmethod
+    def _save_state(self, d: Path) -> None: ...
 
-    def _load_state(self, d: Path) -> None:
-        raise NotImplementedError
+    @abstractmethod
+    def _load_state(self, d: Path) -> None: ...
 
     # -- checkpoints -------------------------------------------------------------
     def config(self) -> dict[str, Any]:
@@ -195,14 +196,14 @@ class Detector:
         return det
 
 
-class Streamer:
+class Streamer(ABC):
     """Advances a detector by one normalised sample; ``push`` returns p or NaN."""
 
-    def reset(self) -> None:
-        raise NotImplementedError
+    @abstractmethod
+    def reset(self) -> None: ...
 
-    def push(self, z: np.ndarray) -> float:
-        raise NotImplementedError
+    @abstractmethod
+    def push(self, z: np.ndarray) -> float: ...
 
 
 class BufferStreamer(Streamer):
@@ -234,8 +235,7 @@ class TorchDetector(Detector):
 
     module: nn.Module | None = None
 
-    def build(self) -> nn.Module:
-        raise NotImplementedError
+    def build(self) -> nn.Module: ...
 
     def _fit_normed(
         self, train: WindowSet, val: WindowSet, cfg: TrainConfig, test: WindowSet | None
