@@ -27,22 +27,11 @@ from snapfit.dataset.atomic import replace_into, temp_sibling
 from snapfit.dataset.ingest_mcap import TRIAL_META, McapOut, header
 from snapfit.dataset.mapping import EventSpec, Expr, Mapping, StreamSpec, mapping_from_cfg
 from snapfit.dataset.reader import Dataset
-from snapfit.dataset.schema import SAMPLE_RATE_HZ
+from snapfit.dataset.schema import META_FIELDS, SAMPLE_RATE_HZ
 from snapfit.errors import SnapfitError
 
 STEP_NS = int(round(1e9 / SAMPLE_RATE_HZ))
-META_KEYS = (
-    "trial_id",
-    "robot",
-    "part",
-    "role",
-    "speed_mm_s",
-    "misalignment_mm",
-    "outcome",
-    "variant",
-    "seed",
-    "annotation_source",
-)
+META_KEYS = ("trial_id", *META_FIELDS, "annotation_source")
 
 
 def _set(msg: dict[str, Any], path: str, value: Any) -> None:

@@ -24,6 +24,7 @@ from snapfit.dataset.labels import LabelSet, read_label_file
 from snapfit.dataset.mapping import Mapping, mapping_from_cfg
 from snapfit.dataset.resample import ResampleConfig, grid_for, null_runs, resample_stream
 from snapfit.dataset.schema import (
+    META_FIELDS,
     OUTCOMES,
     ROLES,
     SAMPLE_RATE_HZ,
@@ -33,18 +34,6 @@ from snapfit.dataset.schema import (
 )
 from snapfit.dataset.store import DatasetWriter
 from snapfit.errors import SnapfitError
-
-#: TrialMeta fields a sidecar table or exported metadata may set per trial.
-META_FIELDS = (
-    "robot",
-    "part",
-    "role",
-    "speed_mm_s",
-    "misalignment_mm",
-    "outcome",
-    "variant",
-    "seed",
-)
 
 
 @dataclass

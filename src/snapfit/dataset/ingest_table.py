@@ -20,19 +20,8 @@ import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
 from snapfit.dataset.ingest_mcap import Recording, StreamData
-from snapfit.dataset.schema import Channel, standard_channels
+from snapfit.dataset.schema import META_FIELDS, Channel, standard_channels
 from snapfit.errors import SnapfitError
-
-META_COLUMNS = (
-    "robot",
-    "part",
-    "role",
-    "speed_mm_s",
-    "misalignment_mm",
-    "outcome",
-    "variant",
-    "seed",
-)
 
 
 def _read(path: Path, kind: str) -> pd.DataFrame:
@@ -97,7 +86,7 @@ def read_tables(
             rec = Recording(str(p), 0, {"table": StreamData("table", order, t, x)}, np.empty(0))
             meta = {
                 c: g[c].dropna().iloc[0]
-                for c in META_COLUMNS
+                for c in META_FIELDS
                 if c in g.columns and g[c].notna().any()
             }
             out.append((tid, rec, meta))

@@ -34,6 +34,17 @@ MODALITIES = (
     "tactile",
 )
 ROLES = ("insert", "hold")
+#: TrialMeta fields that ingest tables, sidecar tables and exported metadata carry per trial.
+META_FIELDS = (
+    "robot",
+    "part",
+    "role",
+    "speed_mm_s",
+    "misalignment_mm",
+    "outcome",
+    "variant",
+    "seed",
+)
 OUTCOMES = ("success", "jam", "fracture", "premature_halt", "no_engagement")
 ANNOTATION_SOURCES = ("sim", "manual", "detector", "proposed", "ingest")
 SPLITS = ("train", "val", "test")

@@ -838,21 +838,11 @@ def _json_default(x: Any) -> Any:
 def _cfg_doc(c: TrialCfg) -> dict[str, Any]:
     """The resolved trial config plus what it ran against (part constants, code version):
     the sim's catalog evolves, so a table says which physics produced it."""
-    import subprocess
     from dataclasses import asdict
 
-    import snapfit
+    from snapfit.dataset.store import git_sha
 
-    try:
-        sha = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"],
-            cwd=Path(snapfit.__file__).parent,
-            capture_output=True,
-            text=True,
-            timeout=5,
-        ).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        sha = ""
+    sha = (git_sha() or "")[:7]
     return {**asdict(c), "part_spec": asdict(load_part(c.part)), "git_sha": sha}
 
 
