@@ -41,6 +41,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
+from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
 from snapfit.errors import SnapfitError
@@ -869,17 +870,13 @@ def aggregate_sweep(sweep_dir: Path) -> Path | None:
     return path
 
 
-try:  # a hydra callback so `-m` sweeps end with one table for all their jobs
-    from hydra.experimental.callback import Callback
+class SweepTable(Callback):
+    """A hydra callback so `-m` sweeps end with one table for all their jobs."""
 
-    class SweepTable(Callback):
-        def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
-            path = aggregate_sweep(Path(config.hydra.sweep.dir))
-            if path is not None:
-                print(f"sweep table: {path}")
-
-except ImportError:  # pragma: no cover - hydra is a dependency
-    pass
+    def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+        path = aggregate_sweep(Path(config.hydra.sweep.dir))
+        if path is not None:
+            print(f"sweep table: {path}")
 
 
 def _output_dir(cfg: DictConfig) -> tuple[Path, Path | None]:

@@ -233,7 +233,7 @@ def arm_xml(
     for k, ax in enumerate(IMP_AXES):
         gear = [0.0] * 6
         gear[k] = 1.0
-        # kp/kv are placeholders; CartesianImpedance writes the real gains at run time.
+        # unit gains at build time; CartesianImpedance writes the real kp/kv at run time.
         acts.append(
             f'<general name="{p}imp_{ax}" site="{p}ee" refsite="{p}ref" gear="{_v(gear)}" '
             'dyntype="none" gaintype="fixed" biastype="affine" gainprm="1" biasprm="0 -1 -1"/>'
