@@ -24,7 +24,7 @@ from snapfit.errors import SnapfitError
 
 
 def planned_jobs(sweep_dir: Path) -> list[Record]:
-    """The jobs hydra's basic sweeper expands ``multirun.yaml`` into, as placeholder records."""
+    """The jobs hydra's basic sweeper expands ``multirun.yaml`` into, as `not started` records."""
     path = sweep_dir / "multirun.yaml"
     try:
         conf = yaml.safe_load(path.read_text())

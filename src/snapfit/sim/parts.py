@@ -26,10 +26,8 @@ from dataclasses import dataclass, field
 from functools import cache
 from typing import Any
 
-from omegaconf import OmegaConf
-
 from snapfit.errors import SnapfitError
-from snapfit.sim.robots import conf_dir
+from snapfit.sim.robots import load_catalog_entry
 
 PARTS = (
     "marker_cap",
@@ -100,12 +98,7 @@ class PartSpec:
 
 @cache
 def load_part(name: str) -> PartSpec:
-    path = conf_dir() / "part" / f"{name}.yaml"
-    if not path.is_file():
-        raise SnapfitError(f"unknown part {name!r}; known: {', '.join(PARTS)}")
-    c = OmegaConf.to_container(OmegaConf.load(str(path)), resolve=True)
-    assert isinstance(c, dict)
-    return part_from_dict(c)
+    return part_from_dict(load_catalog_entry("part", name, PARTS))
 
 
 def part_from_dict(c: dict[str, Any]) -> PartSpec:

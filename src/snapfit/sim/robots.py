@@ -86,14 +86,19 @@ def conf_dir():
     return files("snapfit") / "conf"
 
 
-@cache
-def load_robot(name: str) -> RobotSpec:
-    path = conf_dir() / "robot" / f"{name}.yaml"
+def load_catalog_entry(group: str, name: str, known: tuple[str, ...]) -> dict[str, Any]:
+    """``conf/<group>/<name>.yaml`` resolved to a dict (robots, parts)."""
+    path = conf_dir() / group / f"{name}.yaml"
     if not path.is_file():
-        raise SnapfitError(f"unknown robot {name!r}; known: {', '.join(ROBOTS)}")
+        raise SnapfitError(f"unknown {group} {name!r}; known: {', '.join(known)}")
     c = OmegaConf.to_container(OmegaConf.load(str(path)), resolve=True)
     assert isinstance(c, dict)
-    return robot_from_dict(c)
+    return c
+
+
+@cache
+def load_robot(name: str) -> RobotSpec:
+    return robot_from_dict(load_catalog_entry("robot", name, ROBOTS))
 
 
 def robot_from_dict(c: dict[str, Any]) -> RobotSpec:

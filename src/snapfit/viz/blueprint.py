@@ -7,19 +7,9 @@ import rerun.blueprint as rrb
 from snapfit.dataset.schema import MODALITIES, Channel
 from snapfit.viz.rrd import TIMELINE
 
-# The paper's Table III modalities first, in its order; joint position (recorded,
-# not benchmarked) last.
-VIEW_ORDER = (
-    "joint_velocity",
-    "joint_effort",
-    "load_axial",
-    "load_shear",
-    "accelerometer",
-    "microphone",
-    "tactile",
-    "joint_position",
-)
-assert set(VIEW_ORDER) == set(MODALITIES)
+# The paper's Table III modalities first, in the schema's order; joint position
+# (recorded, not benchmarked) last.
+VIEW_ORDER = (*(m for m in MODALITIES if m != "joint_position"), "joint_position")
 
 
 def modality_title(modality: str, channels: list[Channel]) -> str:
