@@ -22,6 +22,7 @@ def test_preset_runs_every_table_as_a_multirun_and_reuses_cells(snapfit, tmp_pat
         f"dataset={mixed_dataset}",
         f"out={out}",
         "bench.tables=[methods,ablation]",
+        "bench.table_slots=2",  # two sweeps may run at once, but ablation waits for methods
         "model=snapnet",  # given after a table's sweep params, it narrows each to one job
         "hydra.launcher.n_jobs=2",  # hydra overrides reach the sweeps, where launchers act
         cwd=tmp_path,

@@ -18,9 +18,9 @@ from snapfit.sim.vic import VICParams, stiffness
 FAST = ["ds.lookahead_s=0.05", "episode.settle_s=0.5"]
 
 
-def _run(*overrides: str) -> TrialResult:
+def _run(*overrides: str, fast: bool = True) -> TrialResult:
     with initialize_config_module("snapfit.conf", version_base="1.3"):
-        cfg = compose("closedloop", overrides=[*overrides, *FAST])
+        cfg = compose("closedloop", overrides=[*overrides, *(FAST if fast else [])])
     return run_trial(trial_cfg(cfg), 0)
 
 
@@ -68,6 +68,19 @@ def test_vic_softens_the_holding_arm_and_stops_the_inserter(
     assert vic.episode.contact_force[-1] < 0.5 * imp.episode.contact_force[-1]
 
 
+def test_stiff_position_control_wedges_the_lens_where_impedance_centres_it() -> None:
+    # the same trial (same perception error, 0.8 mm off): only the arms' stiffness differs.
+    # At the paper's DS pace (not FAST: its quicker approach lags 0.4 mm sideways at contact)
+    imp = _run("controller=impedance", "misalignment_mm=1.0", fast=False).metrics
+    pos = _run("controller=position", "misalignment_mm=1.0", fast=False).metrics
+    assert pos["misalignment_mm"] == imp["misalignment_mm"] > 0.7
+    assert imp["outcome"] == "success" and imp["jam"] is None
+    assert pos["outcome"] == "jam" and pos["jam"] == "wedged" and pos["snap_s"] is None
+    # perfectly aligned, the stiff servo gets in: the wedge came from the lateral error
+    aligned = _run("controller=position", "misalignment_mm=0", fast=False).metrics
+    assert aligned["jam"] is None and aligned["snap_s"] is not None
+
+
 def test_printed_schedule_jumps_down_and_climbs_back(runs: dict[str, TrialResult]) -> None:
     ep, t_s = runs["printed"].episode, runs["printed"].metrics["trigger_s"]
     k = ep.stiffness[ep.t > t_s]
@@ -97,21 +110,24 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
 
 def test_cli_sweep_writes_one_table(tmp_path: Path) -> None:
     # plumbing only: 2 s episodes (they end in the transport phase, before any snap)
-    args = ["controller=impedance,vic", "trials=1", "save_episodes=false", "episode.max_s=2"]
+    args = ["controller=impedance,vic", "layout.overtravel_mm=6,10", "trials=1"]
+    args += ["save_episodes=false", "episode.max_s=2"]
     res = _cli("-m", *args, cwd=tmp_path)
     assert res.returncode == 0, res.stderr[-2000:]
     (sweep,) = (tmp_path / "multirun").glob("*/*")
     table = (sweep / "table.md").read_text()
-    assert "| impedance | oracle | - | 0/1 (0%) |" in table
-    assert "| vic | oracle | intended | 0/1 (0%) |" in table
+    for ot in ("6", "10"):
+        assert f"| impedance | oracle | - | {ot} | 0/1 (0%) |" in table
+        assert f"| vic | oracle | intended | {ot} | 0/1 (0%) |" in table
     assert "11/15 (73%)" in table  # the paper's numbers beside ours
     rows = (sweep / "table.csv").read_text().splitlines()
-    assert len(rows) == 3
-    for job in ("0", "1"):
+    assert len(rows) == 5
+    for job in ("0", "1", "2", "3"):
         doc = json.loads((sweep / job / "summary.json").read_text())
         assert doc["summary"]["trials"] == 1
         assert (sweep / job / "contact_force.png").stat().st_size > 5000
     assert (sweep / "contact_force.png").is_file()
+    assert (sweep / "fmax_vs_overtravel.png").stat().st_size > 5000  # more than one overtravel
 
 
 def test_bad_schedule_is_a_user_error() -> None:

@@ -65,6 +65,34 @@ def test_jam_when_and_only_when_misaligned_beyond_capture():
     assert "capture" in bad.meta.extra["jam_reason"]
 
 
+def test_wedges_when_the_offset_left_at_the_lead_in_end_exceeds_the_clearance():
+    part = load_part("lens_frame")
+    assert part.clearance_mm is not None and part.clearance_mm < part.capture_mm
+    lead_in = part.latches[0].start_mm * 1e-3
+    xs = np.linspace(0.0, (part.travel_mm + 0.05) * 1e-3, 4001)
+    for off_mm, wedged in ((0.9 * part.clearance_mm, False), (1.1 * part.clearance_mm, True)):
+        law = SnapLaw(part)
+        f = np.array([law.step(x, 0.0, off_mm * 1e-3, 0.0, i * 1e-3)[0] for i, x in enumerate(xs)])
+        assert law.jammed is wedged
+        if wedged:
+            # stuck where the lead-in ends: a wall, no latch force, no snap
+            assert law.jam_reason == "wedged" and law.onsets == []
+            beyond = xs > lead_in + 0.05e-3
+            assert f[beyond].min() > 4.0
+        else:
+            assert law.latched and law.jam_reason is None
+    # an offset the chamfer centres (it shrinks to within the clearance in the lead-in) passes
+    law = SnapLaw(part)
+    for i, x in enumerate(xs):
+        off = 0.8e-3 * max(0.0, 1.0 - x / lead_in)
+        law.step(x, 0.0, off, 0.0, i * 1e-3)
+    assert not law.jammed and law.latched
+    # beyond the capture range it still lands on the rim, whatever the clearance
+    law = SnapLaw(part)
+    law.step(1e-5, 0.0, 1.1 * part.capture_mm * 1e-3, 0.0, 0.0)
+    assert law.jammed and law.jam_reason == "rim"
+
+
 @pytest.mark.parametrize("robot", ["fr3", "heal"])
 def test_accelerometer_reads_plus_g_at_rest_and_load_cell_zero(robot):
     w = build_world(robot, "marker_cap", "insert")

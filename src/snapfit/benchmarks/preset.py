@@ -1,9 +1,10 @@
 """``snapfit bench preset=...`` (no ``-m``): every table of a preset, each its own multirun.
 
-The tables run one after another, each as the exact ``snapfit bench -m table=<name>
-...`` command it prints (a real hydra multirun in a subprocess, with the launcher
-the user chose), into ``out/<table>/``; then ``out/`` is aggregated into one set of
-tables and plots and the wall time is printed. The dataset is resolved once, per
+Each table runs as the exact ``snapfit bench -m table=<name> ...`` command it prints
+(a real hydra multirun in a subprocess, with the launcher the user chose), into
+``out/<table>/``; up to ``bench.table_slots`` sweeps at a time, in plan order, so a
+table of one job does not leave the other cores idle; then ``out/`` is aggregated into
+one set of tables and plots and the wall time is printed. The dataset is resolved once, per
 robot mix, before the first sweep, so every table runs on the same data. Jobs that
 are the same computation in two tables (SnapNet in Tables IV and V) run once: the
 later table reuses the finished cell (``bench.reuse``), keyed by config, data and
@@ -17,6 +18,7 @@ import re
 import shlex
 import subprocess
 import sys
+import threading
 import time
 from importlib import resources
 from pathlib import Path
@@ -31,6 +33,9 @@ from snapfit.dataset.atomic import write_json_atomic
 from snapfit.errors import SnapfitError
 
 _NOT_PASSED = {"table", "out", "tables", "dataset", "robots"}
+# Cells a table takes over from earlier ones (``bench.reuse``): it starts once those have
+# finished, or it would train them again. Only an efficiency rule: results are the same.
+REUSES_FROM = {"ablation": ("methods",), "streaming_gap": ("methods", "sensor_modalities")}
 _HYDRA_NOT_PASSED = {"hydra.mode", "hydra.sweep.dir", "hydra.run.dir"}
 
 
@@ -112,13 +117,8 @@ def run_preset(cfg: DictConfig) -> dict[str, Any]:
     # the plan first: `snapfit bench aggregate` of a partial run names the tables not started
     out.mkdir(parents=True, exist_ok=True)
     write_json_atomic(out / PLAN_NAME, {"tables": tables, "commands": commands})
-    crashed = []
-    for table, args in commands.items():
-        print(f"bench: [{table}] snapfit {' '.join(shlex.quote(a) for a in args)}", flush=True)
-        rc = subprocess.call([sys.executable, "-m", "snapfit.cli", *args], env=env)
-        if rc != 0:
-            crashed.append(f"{table} (exit {rc})")
-            print(f"bench: [{table}] the sweep exited with code {rc}", flush=True)
+    codes = run_sweeps(commands, int(cfg.bench.get("table_slots", 1)), env)
+    crashed = [f"{t} (exit {rc})" for t, rc in codes.items() if rc != 0]
     written = aggregate(out)
     wall = time.perf_counter() - t0
     status = ", ".join(f"{n} {s}" for s, n in sorted(written["status"].items()))
@@ -131,3 +131,53 @@ def run_preset(cfg: DictConfig) -> dict[str, Any]:
     if crashed:
         raise SnapfitError(f"sweeps that did not finish: {', '.join(crashed)}", out)
     return {"out": str(out), "wall_s": wall, **written}
+
+
+def _relay(table: str, proc: subprocess.Popen, prefix: bool) -> None:
+    """Copy a sweep's output to ours line by line (tagged with its table when several run)."""
+    assert proc.stdout is not None
+    for line in proc.stdout:
+        sys.stdout.write(f"[{table}] {line}" if prefix else line)
+        sys.stdout.flush()
+
+
+def run_sweeps(commands: dict[str, list[str]], slots: int, env: dict[str, str]) -> dict[str, int]:
+    """Run each table's sweep, at most ``slots`` at once, in plan order; a table waits for
+    the earlier tables it reuses cells from. Returns each table's exit code."""
+    slots = max(1, slots)
+    pending = list(commands)
+    running: dict[str, tuple[subprocess.Popen, threading.Thread]] = {}
+    codes: dict[str, int] = {}
+
+    def ready(table: str) -> bool:
+        return all(d in codes or d not in commands for d in REUSES_FROM.get(table, ()))
+
+    while pending or running:
+        for table in [t for t in pending if ready(t)][: slots - len(running)]:
+            args = commands[table]
+            print(f"bench: [{table}] snapfit {' '.join(shlex.quote(a) for a in args)}", flush=True)
+            proc = subprocess.Popen(
+                [sys.executable, "-m", "snapfit.cli", *args],
+                env=env,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.STDOUT,
+                text=True,
+                bufsize=1,
+            )
+            relay = threading.Thread(target=_relay, args=(table, proc, slots > 1), daemon=True)
+            relay.start()
+            running[table] = (proc, relay)
+            pending.remove(table)
+        if not running:  # only tables waiting on ones that are not in this plan: cannot be
+            raise SnapfitError(f"tables {pending} wait on tables that never run")
+        time.sleep(0.2)
+        for table, (proc, relay) in list(running.items()):
+            rc = proc.poll()
+            if rc is None:
+                continue
+            relay.join()
+            codes[table] = rc
+            del running[table]
+            if rc != 0:
+                print(f"bench: [{table}] the sweep exited with code {rc}", flush=True)
+    return codes

@@ -18,6 +18,9 @@ plots: true
 # Perception error: arm 2's staging pose is off by a random lateral offset, uniform in a disc of
 # this radius (mm) perpendicular to the insertion axis (paper: "sub-millimeter misalignments").
 misalignment_mm: 0.8
+# ... and along the insertion axis: where arm 2 believes the groove entry is, uniform in
+# +- this (mm); it shifts arm 2's staging and end-of-insertion keyframes p2^(3), p2^(4).
+depth_error_mm: 0.5
 robots: [fr3, heal]       # arm 1 holds the mate, arm 2 inserts the part (the paper's platform)
 
 ds:                       # the authors' public defaults

@@ -82,6 +82,7 @@ def _options(cfg: DictConfig | Mapping[str, Any]) -> dict[str, Any]:
 def plan_trial(opts: dict[str, Any], i: int):
     """The i-th trial's specification, drawn from ``default_rng([seed, i])`` only."""
     from snapfit.sim.collect import TrialSpec
+    from snapfit.sim.parts import draw_f_peak_scale
 
     rng = np.random.default_rng([int(opts["seed"]), i])
     parts = list(opts["parts"])
@@ -115,7 +116,7 @@ def plan_trial(opts: dict[str, Any], i: int):
         speed_mm_s=speed,
         misalign_mm=(float(mis[0]), float(mis[1])),
         variant=variant,
-        f_peak_scale=float(np.clip(rng.normal(1.0, 0.08), 0.75, 1.25)),
+        f_peak_scale=draw_f_peak_scale(rng),
         friction_scale=float(np.exp(rng.normal(0.0, 0.15))),
         approach_s=approach,
         variant_params=vp,

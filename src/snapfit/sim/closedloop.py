@@ -58,7 +58,7 @@ from snapfit.sim.bimanual import (
 )
 from snapfit.sim.ds import BimanualDS, DSParams
 from snapfit.sim.episode import Episode, save_episode
-from snapfit.sim.parts import load_part
+from snapfit.sim.parts import draw_f_peak_scale, load_part
 from snapfit.sim.vic import StiffnessSchedule, VICParams, plot_schedules
 
 CONTROLLERS = ("position", "impedance", "vic")
@@ -114,6 +114,7 @@ class TrialCfg:
     layout: Layout
     misalignment_mm: float
     seed: int
+    depth_error_mm: float = 0.0  # axial perception error: uniform in +- this (mm)
     robots: tuple[str, str] = ("fr3", "heal")
     settle_s: float = 1.0
     phase3_timeout_s: float = 40.0
@@ -148,6 +149,7 @@ def trial_cfg(cfg: DictConfig) -> TrialCfg:
             layout=Layout.from_dict(c["layout"]),
             misalignment_mm=float(c["misalignment_mm"]),
             seed=int(c["seed"]),
+            depth_error_mm=float(c.get("depth_error_mm", 0.0)),
             robots=tuple(c["robots"]),  # type: ignore[arg-type]
             settle_s=float(c["episode"]["settle_s"]),
             phase3_timeout_s=float(c["episode"]["phase3_timeout_s"]),
@@ -237,8 +239,8 @@ def _perception_error(rng: np.random.Generator, radius_mm: float, u: np.ndarray)
 
 def keyframes(w: BimanualWorld, delta: np.ndarray) -> list[np.ndarray]:
     """p^(1..4) of both arms' tool tips ("Experimental Setup"): rest, grasp, staging,
-    hold (arm 1, = staging) / end of insertion (arm 2). Arm 2's staging carries the
-    perception error ``delta`` (where it believes the mate is)."""
+    hold (arm 1, = staging) / end of insertion (arm 2). Arm 2's staging and end carry the
+    perception error ``delta`` (where it believes the mate is: lateral and along the axis)."""
     L = w.layout
     u = w.u
     entry = np.array(L.assembly) - L.mate_depth_mm * 1e-3 * u  # groove entry at staging
@@ -277,10 +279,14 @@ ALIGN_T = np.arange(-20.0, 25.0, 0.02)  # s around the snap-through, for the for
 def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     """Simulate one pick-transport-insert episode; deterministic for (c, trial)."""
     wall0 = time.perf_counter()
-    part = load_part(c.part)
-    w = BimanualWorld(part, c.layout, c.robots)
     rng = np.random.default_rng([c.seed, trial])
-    delta = _perception_error(rng, c.misalignment_mm, w.u)
+    # this trial's part: the synthesis's part-to-part spread of the latch force
+    f_scale = draw_f_peak_scale(np.random.default_rng([c.seed, trial, 2]))
+    part = load_part(c.part).scaled(f_peak=f_scale)
+    w = BimanualWorld(part, c.layout, c.robots)
+    lateral = _perception_error(rng, c.misalignment_mm, w.u)
+    along = rng.uniform(-1.0, 1.0) * c.depth_error_mm * 1e-3
+    delta = lateral + along * w.u
     kf = keyframes(w, delta)
     check_reach(w, kf)
     w.place_arms((kf[HOLD][0], kf[INSERT][0]))
@@ -421,10 +427,12 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     wall = time.perf_counter() - loop0
     law = w.law
     onset = t_snap
-    if law.broken:
-        outcome = "fracture"
-    elif law.jammed:
+    # a jam happens at the lead-in, before any latch force: pushed on, a jammed part may break
+    # later (``fractured``), but the jam is what failed (as in the synthesis)
+    if law.jammed:
         outcome = "jam"
+    elif law.broken:
+        outcome = "fracture"
     elif law.latched:
         outcome = "success"
     elif t_trigger is not None and onset is None:
@@ -461,8 +469,13 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
         "detector": c.detector.label,
         "vic_schedule": c.vic.schedule,
         "seed": c.seed,
-        "misalignment_mm": float(np.linalg.norm(delta) * 1e3),
+        "misalignment_mm": float(np.linalg.norm(lateral) * 1e3),
+        "depth_error_mm": float(along * 1e3),
+        "overtravel_mm": float(c.layout.overtravel_mm),
+        "f_peak_N": float(part.latches[0].f_peak_N),
         "outcome": outcome,
+        "jam": law.jam_reason,
+        "fractured": law.broken,
         "success": outcome == "success",
         "F_max_N": float(law.f_max),
         # the 100 Hz log's block maxima before / after the snap-through: which one sets F_max
@@ -556,6 +569,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "controller": r0["controller"],
         "detector": r0["detector"],
         "vic_schedule": r0["vic_schedule"],
+        "overtravel_mm": r0.get("overtravel_mm", float("nan")),
         "trials": n,
         "successes": ok,
         "outcomes": outcomes,
@@ -585,6 +599,7 @@ TABLE_COLS = (
     "controller",
     "detector",
     "schedule",
+    "overtravel (mm)",
     "success",
     "paper success",
     "F_max (N)",
@@ -608,7 +623,13 @@ def table_rows(summaries: list[dict[str, Any]]) -> list[dict[str, str]]:
     order = {c: i for i, c in enumerate(CONTROLLERS)}
     rows = []
     for s in sorted(
-        summaries, key=lambda s: (order[s["controller"]], s["detector"], s["vic_schedule"])
+        summaries,
+        key=lambda s: (
+            s["overtravel_mm"],
+            order[s["controller"]],
+            s["detector"],
+            s["vic_schedule"],
+        ),
     ):
         paper = PAPER_SCHEMES[s["controller"]] if s["part"] == "lens_frame" else ("-", "-")
         n, ok = s["trials"], s["successes"]
@@ -617,6 +638,7 @@ def table_rows(summaries: list[dict[str, Any]]) -> list[dict[str, str]]:
                 "controller": s["controller"],
                 "detector": s["detector"],
                 "schedule": s["vic_schedule"] if s["controller"] == "vic" else "-",
+                "overtravel (mm)": f"{s['overtravel_mm']:g}",
                 "success": f"{ok}/{n} ({100 * ok / n:.0f}%)",
                 "paper success": paper[0],
                 "F_max (N)": _pm(s["F_max_mean_N"], s["F_max_std_N"]),
@@ -652,16 +674,19 @@ def write_table(out: Path, summaries: list[dict[str, Any]]) -> Path:
     )
     md = "| " + " | ".join(TABLE_COLS) + " |\n|" + "---|" * len(TABLE_COLS) + "\n"
     md += "".join("| " + " | ".join(r[c] for c in TABLE_COLS) + " |\n" for r in rows)
-    # F_max change relative to fixed impedance with the same part (the paper's ~30% claim)
-    base = [s for s in summaries if s["controller"] == "impedance"]
-    b = base[0]["F_max_mean_N"] if base else float("nan")
-    b_ok = base[0].get("F_max_success_mean_N", float("nan")) if base else float("nan")
+    # F_max change relative to fixed impedance on the same trajectory (the paper's ~30% claim)
+    base = {s["overtravel_mm"]: s for s in summaries if s["controller"] == "impedance"}
+    many = len({s["overtravel_mm"] for s in summaries}) > 1
     lines = []
     for s in summaries:
+        ref = base.get(s["overtravel_mm"])
+        b = ref["F_max_mean_N"] if ref else float("nan")
+        b_ok = ref.get("F_max_success_mean_N", float("nan")) if ref else float("nan")
         if s["controller"] == "impedance" or not np.isfinite(b) or b <= 0:
             continue
         name = f"{s['controller']}/{s['detector']}"
         name += f" ({s['vic_schedule']})" if s["controller"] == "vic" else ""
+        name += f", overtravel {s['overtravel_mm']:g} mm" if many else ""
         if s["successes"] == 0 and s["F_max_mean_N"] == 0.0:
             lines.append(f"- {name}: no insertion (every trial halted before contact)")
             continue
@@ -739,6 +764,48 @@ def plot_forces(
     for r in range(nrows):
         axes[r][0].set_ylabel("contact force (N)")
     axes[0][0].legend(fontsize=7)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def plot_overtravel(path: Path, summaries: list[dict[str, Any]]) -> None:
+    """F_max against the commanded overtravel, one line per scheme: where the push after the
+    snap (not the latch) sets the peak, and whether VIC's stop-and-soften lowers it."""
+    plt = _plt()
+    part = load_part(summaries[0]["part"])
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
+    schemes: dict[str, list[dict[str, Any]]] = {}
+    for s in summaries:
+        name = f"{s['controller']} / {s['detector']}"
+        name += f" ({s['vic_schedule']})" if s["controller"] == "vic" else ""
+        schemes.setdefault(name, []).append(s)
+    for name, ss in sorted(schemes.items()):
+        ss = sorted(ss, key=lambda s: s["overtravel_mm"])
+        x = [s["overtravel_mm"] for s in ss]
+        m = np.array([s["F_max_mean_N"] for s in ss])
+        sd = np.array([s["F_max_std_N"] for s in ss])
+        line = a1.errorbar(x, m, yerr=sd, marker="o", capsize=3, label=name)[0]
+        post = [s["F_post_snap_mean_N"] for s in ss]
+        a1.plot(x, post, ls=":", color=line.get_color(), lw=1)
+        a2.plot(x, [100 * s["successes"] / s["trials"] for s in ss], marker="o", label=name)
+    a1.axhline(
+        max(la.f_peak_N for la in part.latches),
+        color="0.4",
+        ls="--",
+        lw=1,
+        label="nominal latch peak",
+    )
+    a1.axhline(part.break_N, color="r", ls="--", lw=1, label="break force")
+    a1.set_xlabel("commanded overtravel beyond the seat (mm)")
+    a1.set_ylabel("F_max (N); dotted: after the snap")
+    a2.set_xlabel("commanded overtravel beyond the seat (mm)")
+    a2.set_ylabel("success (%)")
+    a2.set_ylim(-5, 105)
+    a1.legend(fontsize=7)
+    for ax in (a1, a2):
+        ax.grid(alpha=0.3)
+    a1.set_title(f"{part.name}: peak contact force", fontsize=9)
+    a2.set_title("success rate", fontsize=9)
     fig.tight_layout()
     _save(fig, path)
 
@@ -867,6 +934,8 @@ def aggregate_sweep(sweep_dir: Path) -> Path | None:
     path = write_table(Path(sweep_dir), sums)
     if groups:
         plot_forces(Path(sweep_dir) / "contact_force.png", groups)
+    if len({s["overtravel_mm"] for s in sums}) > 1:
+        plot_overtravel(Path(sweep_dir) / "fmax_vs_overtravel.png", sums)
     return path
 
 

@@ -245,6 +245,7 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
         "snap_through_end_times": [float(t) for t in law.passed_times],
         "f_max_N": float(law.f_max),
         "jammed": bool(law.jammed),
+        "jam_kind": law.jam_reason,
         "fracture_time": law.fracture_time,
         "fracture_force_N": float(law.fracture_force),
         "halt_force_N": float(halt_force),
@@ -334,7 +335,7 @@ def run_trial(
     if annotation_jitter_ms > 0 and snaps:
         jit = np.random.default_rng([spec.seed, spec.trial_id, 2])
         snaps = [float(t + jit.normal(0.0, annotation_jitter_ms * 1e-3)) for t in snaps]
-    extra = {k: v for k, v in facts.items() if k not in ("outcome", "snap_times")}
+    extra = {k: v for k, v in facts.items() if k not in ("outcome", "snap_times", "jam_kind")}
     extra.update(
         f_peak_scale=spec.f_peak_scale,
         friction_scale=spec.friction_scale,
@@ -345,9 +346,12 @@ def run_trial(
         annotation_jitter_ms=float(annotation_jitter_ms),
     )
     if facts["jammed"]:
+        off = math.hypot(*spec.misalign_mm)
         extra["jam_reason"] = (
-            f"lateral misalignment {math.hypot(*spec.misalign_mm):.2f} mm > capture "
-            f"{w.part.capture_mm:.2f} mm"
+            f"lateral misalignment {off:.2f} mm > capture {w.part.capture_mm:.2f} mm"
+            if facts["jam_kind"] == "rim"
+            else f"wedged in the bore: lateral misalignment {off:.2f} mm, not centred to "
+            f"within the {w.part.clearance_mm:.2f} mm clearance"
         )
     meta = TrialMeta(
         trial_id=spec.trial_id,

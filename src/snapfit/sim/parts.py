@@ -13,8 +13,12 @@ back out) and the lateral force on the part; it keeps the state a real latch has
 * friction: Coulomb (with optional static/kinetic ratio: stick-slip) + viscous.
 * end of travel: ``barrier`` (stiff seat), ``none`` (soft far rim: overshoot) or
   ``spring_return`` (a preloaded return spring, then the plunger bottoms).
-* jam: lateral offset at first contact beyond ``capture_mm`` — the part lands on the rim:
-  a stiff wall at x=0; inside the capture range the chamfer centres the part.
+* jam, two ways. Lateral offset at first contact beyond ``capture_mm``: the part lands on
+  the rim (a stiff wall at x=0). Inside the capture range the chamfer pushes the part to
+  the centre with ``chamfer_stiffness_N_m``, but only as far as whatever holds it laterally
+  gives way: a stiff arm keeps its offset, a compliant one is centred. Where the lead-in
+  ends (the first latch's start) an offset still above ``clearance_mm`` wedges the part in
+  the bore (a stiff wall at that depth). Parts without ``clearance_mm`` never wedge.
 * fracture: the interface force exceeds ``break_N``: all unpassed latches break
   (their force vanishes for good); the time and force are recorded.
 """
@@ -69,6 +73,7 @@ class PartSpec:
     chamfer_stiffness_N_m: float
     break_N: float
     modes: tuple[tuple[float, float, float], ...]
+    clearance_mm: float | None = None  # radial play past the lead-in (None: no wedging)
 
     @property
     def travel_mm(self) -> float:
@@ -121,7 +126,16 @@ def part_from_dict(c: dict[str, Any]) -> PartSpec:
         chamfer_stiffness_N_m=float(c["chamfer_stiffness_N_m"]),
         break_N=float(c["break_N"]),
         modes=tuple(tuple(float(x) for x in m) for m in c["modes"]),
+        clearance_mm=None if c.get("clearance_mm") is None else float(c["clearance_mm"]),
     )
+
+
+F_PEAK_SD = 0.08  # part-to-part spread of the latch force (moulding tolerance, assumed)
+
+
+def draw_f_peak_scale(rng: Any) -> float:
+    """One part's latch-force scale: N(1, F_PEAK_SD), clipped to +-25 %."""
+    return float(min(max(rng.normal(1.0, F_PEAK_SD), 0.75), 1.25))
 
 
 @dataclass
@@ -141,6 +155,7 @@ class SnapLaw:
     fracture_time: float | None = None
     fracture_force: float = 0.0
     jammed: bool = False
+    jam_reason: str | None = None  # "rim" (outside the capture range) or "wedged"
     contact: bool = False
     f_max: float = 0.0
     last_force: float = 0.0
@@ -168,6 +183,10 @@ class SnapLaw:
         self._fv = f["viscous_Ns_m"]
         self._fs = f.get("static_ratio", 1.0)
         self._capture = p.capture_mm * mm
+        self._clearance = None if p.clearance_mm is None else p.clearance_mm * mm
+        self._lead_in = self._lat[0][0]  # the lead-in ends where the first latch starts
+        self._in_bore = False
+        self._jam_at = 0.0  # depth of the wall a jammed part stands on
         self._kch = p.chamfer_stiffness_N_m
         self._break = p.break_N
         self._k_wall = 1.0e5  # rim/retention stiffness (assumed, plastic on plastic)
@@ -198,13 +217,20 @@ class SnapLaw:
         if x <= 0.0 and not self.contact:
             self.last_force = 0.0
             return 0.0, 0.0, 0.0
+        offset = math.hypot(lat_x, lat_y)
         if not self.contact:
             self.contact = True
-            self.jammed = math.hypot(lat_x, lat_y) > self._capture
+            if offset > self._capture:
+                self.jammed, self.jam_reason = True, "rim"
+        if not self.jammed and not self._in_bore and x >= self._lead_in:
+            self._in_bore = True
+            if self._clearance is not None and offset > self._clearance:
+                # the chamfer could not centre it (the holder is too stiff sideways): wedged
+                self.jammed, self.jam_reason, self._jam_at = True, "wedged", x
         if self.jammed:
-            # landed on the rim: stiff wall at the entry, friction against sliding sideways
-            f = self._k_wall * x + self._c_wall * v if x > 0.0 else 0.0
-            f = max(f, 0.0)
+            # a stiff wall where it stuck (rim or bore), friction against sliding sideways
+            u = x - self._jam_at
+            f = max(self._k_wall * u + self._c_wall * v, 0.0) if u > 0.0 else 0.0
             self._track(f, t)
             return f, 0.0, 0.0
         if x <= 0.0:

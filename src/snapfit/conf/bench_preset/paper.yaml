@@ -3,6 +3,7 @@
 # early stopping on validation F1 ends runs long before 500.
 tables: [methods, ablation, sensor_modalities, streaming_gap, detection_fr3, detection_heal, learning_curve]
 threads_per_job: 1   # torch threads per job (joblib runs one job per core)
+table_slots: 2       # sweeps (tables) run at once: a one-job table leaves no core idle
 epochs: 30           # max epochs per job (early stopping on validation F1)
 patience: 5
 curve_epochs: 20     # learning-curve epochs per fold (no early stopping)

@@ -2,6 +2,7 @@
 # (placed at key `bench` by preset=quick).
 tables: [sensor_modalities, methods, ablation, streaming_gap, detection_fr3, detection_heal, learning_curve]
 threads_per_job: 1   # torch threads per job (joblib runs one job per core)
+table_slots: 2       # sweeps (tables) run at once: a one-job table leaves no core idle
 epochs: 3           # max epochs per job (early stopping on validation F1)
 patience: 2
 curve_epochs: 3     # learning-curve epochs per fold (no early stopping)
