@@ -13,6 +13,7 @@ from hydra import compose, initialize_config_module
 
 from snapfit.sim.closedloop import TrialResult, run_trial, trial_cfg
 from snapfit.sim.episode import load_episode, save_episode
+from snapfit.sim.parts import load_part
 from snapfit.sim.vic import VICParams, stiffness
 
 FAST = ["ds.lookahead_s=0.05", "episode.settle_s=0.5"]
@@ -68,17 +69,11 @@ def test_vic_softens_the_holding_arm_and_stops_the_inserter(
     assert vic.episode.contact_force[-1] < 0.5 * imp.episode.contact_force[-1]
 
 
-def test_stiff_position_control_wedges_the_lens_where_impedance_centres_it() -> None:
-    # the same trial (same perception error, 0.8 mm off): only the arms' stiffness differs.
-    # At the paper's DS pace (not FAST: its quicker approach lags 0.4 mm sideways at contact)
-    imp = _run("controller=impedance", "misalignment_mm=1.0", fast=False).metrics
-    pos = _run("controller=position", "misalignment_mm=1.0", fast=False).metrics
-    assert pos["misalignment_mm"] == imp["misalignment_mm"] > 0.7
-    assert imp["outcome"] == "success" and imp["jam"] is None
-    assert pos["outcome"] == "jam" and pos["jam"] == "wedged" and pos["snap_s"] is None
-    # perfectly aligned, the stiff servo gets in: the wedge came from the lateral error
-    aligned = _run("controller=position", "misalignment_mm=0", fast=False).metrics
-    assert aligned["jam"] is None and aligned["snap_s"] is not None
+def test_stiff_position_control_overloads_the_lens() -> None:
+    # at the paper's DS pace (FAST's quicker approach lags 0.4 mm sideways at contact)
+    pos = _run("controller=position", fast=False).metrics
+    assert pos["jam"] is None and pos["snap_s"] is not None  # it gets in and snaps ...
+    assert pos["outcome"] == "fracture" and pos["F_max_N"] > load_part("lens_frame").break_N
 
 
 def test_printed_schedule_jumps_down_and_climbs_back(runs: dict[str, TrialResult]) -> None:

@@ -66,8 +66,9 @@ def test_jam_when_and_only_when_misaligned_beyond_capture():
 
 
 def test_wedges_when_the_offset_left_at_the_lead_in_end_exceeds_the_clearance():
-    part = load_part("lens_frame")
-    assert part.clearance_mm is not None and part.clearance_mm < part.capture_mm
+    # no shipped part sets clearance_mm (see conf/part/lens_frame.yaml): a lens with 0.3 mm
+    part = load_part("lens_frame").scaled(clearance_mm=0.3)
+    assert load_part("lens_frame").clearance_mm is None
     lead_in = part.latches[0].start_mm * 1e-3
     xs = np.linspace(0.0, (part.travel_mm + 0.05) * 1e-3, 4001)
     for off_mm, wedged in ((0.9 * part.clearance_mm, False), (1.1 * part.clearance_mm, True)):

@@ -53,8 +53,12 @@ layout:                   # work cell (m, world); assumed bench layout, arms fac
   fixture_hold: [0.46, -0.08, 0.36]   # p1^(2): where the mate is picked
   fixture_insert: [0.68, 0.08, 0.36]  # p2^(2): where the part is picked
   approach_gap_mm: 6.0    # staging p2^(3): part interface this far before the groove entry
-  overtravel_mm: 6.0      # p2^(4): commanded depth beyond the seat; a K0 = 2000 N/m push needs
-                          # ~ f_peak / K0 = 5.5 mm of spring to pass the lens latch (assumed)
+  # p2^(4): commanded depth beyond the seat. Arm 1 holds at K0, so arm 2 must push it back
+  # f/K0 to load the latch with f: 5.5 mm at the nominal 11 N, 6.9 mm at the strongest part
+  # (+25 %), +0.5 mm depth error, -1.0 mm (the latch peaks 1.0 mm before the seat) -> 6.4 mm
+  # at least; with a 1.5x margin on the push, 10 mm (assumed). The post-snap push under
+  # fixed impedance grows with it, the latch force does not: see fmax_vs_overtravel.png.
+  overtravel_mm: 10.0
   mate_depth_mm: 8.0      # arm 1 tool tip -> groove entry (frame held by its edge), assumed
 
 episode:

@@ -118,7 +118,8 @@ class SnapNetNoCNN(SnapNet):
 
 
 def _sigmoid(x: np.ndarray) -> np.ndarray:
-    return 1.0 / (1.0 + np.exp(-x))
+    # exp(-log(1 + e^-x)): no overflow warning for very negative logits
+    return np.exp(-np.logaddexp(0.0, -x))
 
 
 class SnapNetStreamer(Streamer):

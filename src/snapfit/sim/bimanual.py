@@ -84,7 +84,7 @@ class Layout:
     fixture_hold: tuple[float, float, float] = (0.46, -0.08, 0.36)
     fixture_insert: tuple[float, float, float] = (0.68, 0.08, 0.36)
     approach_gap_mm: float = 6.0  # part interface -> mate entry at staging
-    overtravel_mm: float = 6.0  # commanded depth beyond the seat (a compliant push needs it)
+    overtravel_mm: float = 10.0  # commanded depth beyond the seat (conf/closedloop.yaml: why)
     mate_depth_mm: float = 8.0  # tool tip -> groove entry along arm 1's tool axis
     # insertion direction of the part (world); None: horizontal, from arm 2 towards arm 1
     insert_axis: tuple[float, float, float] | None = None

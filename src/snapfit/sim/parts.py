@@ -236,10 +236,13 @@ class SnapLaw:
         if x <= 0.0:
             self.last_force = 0.0
             return 0.0, 0.0, 0.0
-        fx = -self._kch * lat_x
-        fy = -self._kch * lat_y
+        # the contact load builds over the lead-in (the chamfer's slope takes the part from a
+        # touch to full centring), not as a step at the first touch
+        engaged = min(1.0, x / self._lead_in) if self._lead_in > 0.0 else 1.0
+        fx = -self._kch * engaged * lat_x
+        fy = -self._kch * engaged * lat_y
         lat_load = math.hypot(fx, fy)
-        f = self._friction(v, lat_load)
+        f = engaged * self._friction(v, lat_load)
         for i, (s, e, peak, r, shape) in enumerate(self._lat):
             u = x - s
             if u <= 0.0:

@@ -12,12 +12,10 @@ end: {type: none, at_mm: 3.6, stiffness_N_m: 6000.0, damping_Ns_m: 100.0}   # so
 # impacts are lossy; restitution ~0.3), c = 0.8 sqrt(2.5 k); assumed
 seat_mm: 2.9            # nominal rest: lens bevel in the groove
 capture_mm: 1.0
-# radial play of the lens bevel in the groove past the lead-in (assumed): an offset the
-# chamfer could not take out by then wedges the lens. A holder's lateral stiffness K leaves
-# ~ K/(K + chamfer_stiffness) of the staging offset: 0.25 for two arms at K0 = 2000 N/m,
-# 0.83 for the 30 kN/m position servo, 0.4 for the FR3-like arm collecting data.
-clearance_mm: 0.3
 chamfer_stiffness_N_m: 3000.0
+# clearance_mm (wedging past the lead-in, see snapfit/sim/parts.py) is left unset: the
+# Heal-like arm of the collection world reaches contact 0.6-0.7 mm off sideways even when
+# aligned (its tool tilt), so any sub-mm clearance would wedge every Heal-like lens trial.
 # Derived from the paper's lens-frame ablation: position control fails 9/15 with
 # F_max 25.1+-3.8 N -> F_break ~ 25.1 - 0.25*3.8 = 24.1 N; fixed impedance fails 4/15 with
 # 22.4+-4.2 N -> 22.4 + 0.62*4.2 = 25.0 N. Mean 24.5 N.
