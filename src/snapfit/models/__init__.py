@@ -47,9 +47,17 @@ def get(name: str, **hparams: Any) -> Detector:
     return REGISTRY[name](**hparams)
 
 
+def checkpoint_path(path: str | Path) -> Path:
+    """A checkpoint directory, or a ``snapfit train out=DIR`` directory holding one."""
+    d = Path(path)
+    if not (d / "config.json").is_file() and (d / "checkpoint" / "config.json").is_file():
+        return d / "checkpoint"
+    return d
+
+
 def load(checkpoint_dir: str | Path) -> Detector:
-    """A detector from a checkpoint written by ``Detector.save``."""
-    d = Path(checkpoint_dir)
+    """A detector from a checkpoint written by ``Detector.save`` (or a train out dir)."""
+    d = checkpoint_path(checkpoint_dir)
     cfg_path = d / "config.json"
     if not cfg_path.is_file():
         raise SnapfitError("not a model checkpoint (no config.json)", d)

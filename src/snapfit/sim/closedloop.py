@@ -164,9 +164,9 @@ def trial_cfg(cfg: DictConfig) -> TrialCfg:
 def checkpoint_dir(path: str | None) -> Path:
     if not path or path == "???":
         raise SnapfitError("detector=checkpoint needs detector.path=DIR (a model checkpoint)")
-    p = Path(path)
-    if (p / "checkpoint" / "config.json").is_file():  # a `snapfit train out=DIR` directory
-        p = p / "checkpoint"
+    from snapfit.models import checkpoint_path
+
+    p = checkpoint_path(path)
     if not (p / "config.json").is_file():
         raise SnapfitError("no model checkpoint here (train one with `snapfit train`)", p)
     return p
