@@ -98,6 +98,7 @@ class DetectorCfg:
     # within gate_mm of where the plan expects contact (its own state and plan only).
     gate: str = "approach"
     gate_mm: float = 2.0
+    threshold: float | None = None  # alarm threshold on p (None: the checkpoint's own tau)
 
     def __post_init__(self) -> None:
         if self.gate not in ("phase3", "approach"):
@@ -143,6 +144,7 @@ def trial_cfg(cfg: DictConfig) -> TrialCfg:
                 tolerance_s=float(det.get("tolerance_s", 0.3)),
                 gate=str(det.get("gate", "approach")),
                 gate_mm=float(det.get("gate_mm", 2.0)),
+                threshold=None if det.get("threshold") is None else float(det["threshold"]),
             ),
             ds=DSParams(**c["ds"]),
             vic=VICParams(**c["vic"]),
@@ -197,8 +199,10 @@ class _Detector:
                     cfg.path,
                 )
             self.index = np.array([names.index(c) for c in det.channels])
-            self.threshold = float(det.threshold)
-            self.stream = StreamingDetector(det, refractory_s=cfg.refractory_s)
+            self.threshold = float(det.threshold if cfg.threshold is None else cfg.threshold)
+            self.stream = StreamingDetector(
+                det, threshold=self.threshold, refractory_s=cfg.refractory_s
+            )
         self.fired = False
         self.armed = False
 
@@ -380,7 +384,9 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
             if t_snap is None and w.law.n_passed and not w.law.broken:
                 t_snap = w.t
         sample = sensor.push(block)
-        gate = ds.phase == 3
+        # listening from the insertion phase on, settling included: with a short overtravel
+        # arm 2 reaches p2^(4) (phase 4) just as the latch gives, and that snap counts
+        gate = ds.phase >= 3
         moved = float((w.ee_pos()[INSERT] - kf[INSERT][2]) @ w.u) if gate else 0.0
         # The holding arm has converged to p1^(4) during the approach (DS, eq. 6 on its
         # measured pose); it keeps that reference from hold_lock_mm before the planned
@@ -440,11 +446,15 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     else:
         outcome = "no_engagement"
     latency = None
-    false_trig = 0
+    false_trig = repeats = 0
     for te in gated_events:
         if onset is not None and onset <= te <= onset + c.detector.tolerance_s:
             if latency is None:
                 latency = te - onset
+        elif latency is not None:
+            # the detector still on the same snap once its refractory time is over (VIC's
+            # softening arm moves): a repeat of a detected event, not a false trigger
+            repeats += 1
         else:
             false_trig += 1
     t_arr = np.asarray(log["t"])
@@ -486,6 +496,7 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
         "detected": latency is not None,
         "latency_ms": None if latency is None else latency * 1e3,
         "false_triggers": false_trig,
+        "repeat_alarms": repeats,
         "alarms_outside_gate": ungated,
         "trigger_s": t_trigger,
         "eps_sync_mm": float(np.mean(sync_err) * 1e3) if sync_err else None,
@@ -583,6 +594,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "latency_mean_ms": lat[0],
         "latency_std_ms": lat[1],
         "false_triggers": sum(r["false_triggers"] for r in rows),
+        "repeat_alarms": sum(r.get("repeat_alarms", 0) for r in rows),
         "alarms_outside_gate": sum(r.get("alarms_outside_gate", 0) for r in rows),
         "eps_sync_mean_mm": sync[0],
         "eps_sync_std_mm": sync[1],
@@ -619,18 +631,18 @@ def _pm(m: float, s: float, fmt: str = ".1f") -> str:
     return "n/a" if not np.isfinite(m) else f"{m:{fmt}} +- {s:{fmt}}"
 
 
+def _row_order(s: dict[str, Any]) -> tuple:
+    return (
+        s["overtravel_mm"],
+        CONTROLLERS.index(s["controller"]),
+        s["detector"],
+        s["vic_schedule"],
+    )
+
+
 def table_rows(summaries: list[dict[str, Any]]) -> list[dict[str, str]]:
-    order = {c: i for i, c in enumerate(CONTROLLERS)}
     rows = []
-    for s in sorted(
-        summaries,
-        key=lambda s: (
-            s["overtravel_mm"],
-            order[s["controller"]],
-            s["detector"],
-            s["vic_schedule"],
-        ),
-    ):
+    for s in sorted(summaries, key=_row_order):
         paper = PAPER_SCHEMES[s["controller"]] if s["part"] == "lens_frame" else ("-", "-")
         n, ok = s["trials"], s["successes"]
         rows.append(
@@ -648,7 +660,8 @@ def table_rows(summaries: list[dict[str, Any]]) -> list[dict[str, str]]:
                 "outcomes": " ".join(f"{k}:{v}" for k, v in sorted(s["outcomes"].items())),
                 "detected": f"{s['detected']}/{n}",
                 "latency (ms)": _pm(s["latency_mean_ms"], s["latency_std_ms"], ".0f"),
-                "false triggers": str(s["false_triggers"]),
+                "false triggers": str(s["false_triggers"])
+                + (f" (+{s['repeat_alarms']} repeats)" if s.get("repeat_alarms") else ""),
                 "eps_sync (mm)": _pm(s["eps_sync_mean_mm"], s["eps_sync_std_mm"]),
                 "eps_dec (mm)": _pm(s["eps_dec_mean_mm"], s["eps_dec_std_mm"]),
                 "RTF": f"{s['rtf']:.1f}x",
@@ -666,8 +679,10 @@ def _atomic_text(path: Path, text: str) -> None:
 def write_table(out: Path, summaries: list[dict[str, Any]]) -> Path:
     rows = table_rows(summaries)
     part = summaries[0]["part"]
+    n = sorted({s["trials"] for s in summaries})
+    n = [n[0], n[-1]] if len(n) > 1 else n
     head = (
-        f"# Insertion schemes on {part} ({summaries[0]['trials']} trials per row)\n\n"
+        f"# Insertion schemes on {part} ({'-'.join(map(str, n))} trials per row)\n\n"
         "Paper columns: Table 'Ablation on insertion scheme' (lens-frame only). "
         f"Paper DS table: eps_sync {PAPER_DS['eps_sync_mm']} mm, "
         f"eps_dec {PAPER_DS['eps_dec_mm']} mm.\n\n"
@@ -678,7 +693,7 @@ def write_table(out: Path, summaries: list[dict[str, Any]]) -> Path:
     base = {s["overtravel_mm"]: s for s in summaries if s["controller"] == "impedance"}
     many = len({s["overtravel_mm"] for s in summaries}) > 1
     lines = []
-    for s in summaries:
+    for s in sorted(summaries, key=_row_order):
         ref = base.get(s["overtravel_mm"])
         b = ref["F_max_mean_N"] if ref else float("nan")
         b_ok = ref.get("F_max_success_mean_N", float("nan")) if ref else float("nan")
