@@ -5,7 +5,8 @@ each line is read from README.md at test time (never a copied list), split the w
 shell splits it, and run as a real subprocess (the venv's `snapfit` console script and
 `python`), one after another in one temporary workspace (the cwd, so the README's
 relative paths such as `data/paper`, `runs/snapnet` and `report/dataset` resolve there).
-Each must exit 0 and leave the files the README says it writes.
+Each must exit 0 and leave the files the README says it writes. The ```python snippets
+run too, as `python -c`, once `report/dataset` exists.
 
 Lines run as shown plus scale overrides: `SCALE` appends small-scale overrides per
 command (hydra takes the last value of a key, argparse the last of an option), so that
@@ -68,6 +69,11 @@ def readme_lines() -> list[str]:
     blocks = re.findall(r"```bash\n(.*?)```", README.read_text(), flags=re.S)
     lines = [ln.strip() for b in blocks for ln in b.splitlines()]
     return [ln for ln in lines if ln and not ln.startswith("#")]
+
+
+def readme_python_blocks() -> list[str]:
+    """The README's ```python snippets (run against the workspace's report/dataset)."""
+    return re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
 
 
 def words_of(line: str) -> list[str]:
@@ -511,6 +517,8 @@ def test_readme_lines_run(tmp_path_factory: pytest.TempPathFactory) -> None:
     ws = Workspace(root, env)
     try:
         make_report(ws)
+        for i, code in enumerate(readme_python_blocks()):
+            ws.run(f"(README python block {i + 1})", ["python", "-c", code])
         for line in readme_lines():
             if (skip := not_run(line)) is not None:
                 skip[1](ws, line)
