@@ -34,12 +34,11 @@ import shlex
 import shutil
 import subprocess
 import sys
-import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import partial
-from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
+from http.server import SimpleHTTPRequestHandler
 from pathlib import Path
 from urllib.parse import urlparse
 
@@ -47,6 +46,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from loopback import LoopbackServer
 from snapfit.app import check_overrides
 from snapfit.cli import COMMANDS
 from snapfit.dataset import open_dataset, write_dataset
@@ -99,7 +99,7 @@ def hydra_args(words: list[str]) -> dict[str, str]:
 
 
 # -- the workspace ------------------------------------------------------------------------
-class Loopback:
+class Loopback(LoopbackServer):
     """A real HTTP server on 127.0.0.1 serving one directory (stopped by the workspace)."""
 
     def __init__(self, root: Path) -> None:
@@ -107,16 +107,7 @@ class Loopback:
             def log_message(self, *args: object) -> None:  # keep pytest's output clean
                 pass
 
-        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), partial(Quiet, directory=str(root)))
-        self.httpd.daemon_threads = True
-        self.url = f"http://127.0.0.1:{self.httpd.server_address[1]}"
-        self.thread = threading.Thread(target=self.httpd.serve_forever, daemon=True)
-        self.thread.start()
-
-    def stop(self) -> None:
-        self.httpd.shutdown()
-        self.httpd.server_close()
-        self.thread.join(timeout=5)
+        super().__init__(partial(Quiet, directory=str(root)))
 
 
 @dataclass

@@ -8,15 +8,15 @@ import os
 import subprocess
 import sys
 import tarfile
-import threading
 from collections.abc import Iterator
-from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from http.server import BaseHTTPRequestHandler
 from pathlib import Path
 
 import pytest
 import yaml
 from ingest_helpers import make_cfg, snapfit
 
+from loopback import LoopbackServer
 from snapfit import loaders
 from snapfit.dataset import open_dataset, write_dataset
 from snapfit.errors import SnapfitError
@@ -25,7 +25,7 @@ from snapfit.loaders.download import main as download_main
 from trialgen import channels, fixture_trials
 
 
-class Server:
+class Server(LoopbackServer):
     """Routes: path -> (body, behaviour); behaviour in
     ok | truncate | short | error | flaky (the first request truncated, later ones ok)."""
 
@@ -63,16 +63,7 @@ class Server:
                     self.end_headers()
                     self.wfile.write(body)
 
-        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
-        self.httpd.daemon_threads = True
-        self.url = f"http://127.0.0.1:{self.httpd.server_address[1]}"
-        self.thread = threading.Thread(target=self.httpd.serve_forever, daemon=True)
-        self.thread.start()
-
-    def stop(self) -> None:
-        self.httpd.shutdown()
-        self.httpd.server_close()
-        self.thread.join(timeout=5)
+        super().__init__(Handler)
 
 
 @pytest.fixture

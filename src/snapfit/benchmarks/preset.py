@@ -168,7 +168,7 @@ def run_sweeps(commands: dict[str, list[str]], slots: int, env: dict[str, str]) 
             relay.start()
             running[table] = (proc, relay)
             pending.remove(table)
-        if not running:  # only tables waiting on ones that are not in this plan: cannot be
+        if not running:  # nothing ready and nothing to wait for: a cycle in REUSES_FROM
             raise SnapfitError(f"tables {pending} wait on tables that never run")
         time.sleep(0.2)
         for table, (proc, relay) in list(running.items()):

@@ -217,14 +217,13 @@ class SnapLaw:
         if x <= 0.0 and not self.contact:
             self.last_force = 0.0
             return 0.0, 0.0, 0.0
-        offset = math.hypot(lat_x, lat_y)
         if not self.contact:
             self.contact = True
-            if offset > self._capture:
+            if math.hypot(lat_x, lat_y) > self._capture:
                 self.jammed, self.jam_reason = True, "rim"
         if not self.jammed and not self._in_bore and x >= self._lead_in:
             self._in_bore = True
-            if self._clearance is not None and offset > self._clearance:
+            if self._clearance is not None and math.hypot(lat_x, lat_y) > self._clearance:
                 # the chamfer could not centre it (the holder is too stiff sideways): wedged
                 self.jammed, self.jam_reason, self._jam_at = True, "wedged", x
         if self.jammed:

@@ -1,7 +1,7 @@
 # Benchmark scale for tests: one table, one epoch (placed at key `bench` by preset=tiny).
 tables: [methods]
 threads_per_job: 1   # torch threads per job (joblib runs one job per core)
-table_slots: 1       # sweeps (tables) run at once: a one-job table leaves no core idle
+table_slots: 1       # sweeps (tables) run at once (quick and paper run 2)
 epochs: 1           # max epochs per job (early stopping on validation F1)
 patience: 1
 curve_epochs: 2     # learning-curve epochs per fold (no early stopping)
