@@ -7,11 +7,12 @@ import numpy as np
 import pytest
 
 from snapfit.sim import sensors as S
-from snapfit.sim.collect import TrialSpec, load_sensor_conf, run_trial, simulate
+from snapfit.sim.collect import TrialSpec, load_sensor_conf, simulate
 from snapfit.sim.impedance import CartesianImpedance
 from snapfit.sim.parts import PARTS, SnapLaw, load_part
 from snapfit.sim.robots import sensor_layout
 from snapfit.sim.world import build_world
+from snapfit.synth.trial import run_trial
 
 
 def _quasi_static(part, xs):

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from transient import transient_ratio
 
-from snapfit.sim.collect import TrialSpec, run_trial
+from snapfit.sim.collect import TrialSpec
+from snapfit.synth.trial import run_trial
 
 SPEEDS = (30.0, 60.0, 90.0)
 PAPER_PARTS = ("marker_cap", "highlighter_cap", "bottle_lid", "usb_c", "lens_frame", "estop_button")

@@ -64,7 +64,7 @@ def main(argv: list[str] | None = None) -> None:
         )
     if args.no_paper:
         return
-    from snapfit.dataset.synth import synthesize
+    from snapfit.synth import synthesize
 
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "paper"

@@ -1,4 +1,4 @@
-"""Run one data-collection trial in MuJoCo and turn it into a ``snapfit.dataset.Trial``.
+"""Run one data-collection trial in MuJoCo: 1 kHz physics, then 100 Hz sensor channels.
 
 A trial: the arm rests ``pre_s``, then its impedance target moves in a straight line along
 the insertion direction at the commanded speed (smooth 50 ms ramp) until the part is seated
@@ -25,7 +25,6 @@ import mujoco
 import numpy as np
 from omegaconf import OmegaConf
 
-from snapfit.dataset.schema import Trial, TrialMeta, standard_channels
 from snapfit.sim import sensors as S
 from snapfit.sim.impedance import CartesianImpedance
 from snapfit.sim.parts import SnapLaw
@@ -316,55 +315,3 @@ def sensorize(log: RawLog, w: World, spec: TrialSpec, sensor_cfg: dict[str, Any]
     for key in list(data):
         data[key] = np.asarray(data[key][:n_out], np.float32)
     return data, waves
-
-
-def run_trial(
-    spec: TrialSpec,
-    sensor_cfg: dict[str, Any] | None = None,
-    annotation_jitter_ms: float = 0.0,
-    keep_audio: bool = False,
-) -> tuple[Trial, dict[str, np.ndarray]]:
-    """Simulate + sensorize one trial; deterministic in ``(spec.seed, spec.trial_id)``."""
-    sensor_cfg = sensor_cfg or load_sensor_conf("default")
-    log, facts, w = simulate(spec)
-    rng = np.random.default_rng([spec.seed, spec.trial_id, 1])
-    data, waves = sensorize(log, w, spec, sensor_cfg, rng)
-    names = {c.name for c in standard_channels()}
-    assert set(data) <= names
-    snaps = list(facts["snap_times"])
-    if annotation_jitter_ms > 0 and snaps:
-        jit = np.random.default_rng([spec.seed, spec.trial_id, 2])
-        snaps = [float(t + jit.normal(0.0, annotation_jitter_ms * 1e-3)) for t in snaps]
-    extra = {k: v for k, v in facts.items() if k not in ("outcome", "snap_times", "jam_kind")}
-    extra.update(
-        f_peak_scale=spec.f_peak_scale,
-        friction_scale=spec.friction_scale,
-        misalign_xy_mm=list(spec.misalign_mm),
-        sim_snap_times=list(facts["snap_times"]),
-        taxonomy=w.part.taxonomy,
-        variant_params=spec.variant_params,
-        annotation_jitter_ms=float(annotation_jitter_ms),
-    )
-    if facts["jammed"]:
-        off = math.hypot(*spec.misalign_mm)
-        extra["jam_reason"] = (
-            f"lateral misalignment {off:.2f} mm > capture {w.part.capture_mm:.2f} mm"
-            if facts["jam_kind"] == "rim"
-            else f"wedged in the bore: lateral misalignment {off:.2f} mm, not centred to "
-            f"within the {w.part.clearance_mm:.2f} mm clearance"
-        )
-    meta = TrialMeta(
-        trial_id=spec.trial_id,
-        robot=spec.robot,
-        part=spec.part,
-        role=spec.role,
-        speed_mm_s=float(spec.speed_mm_s),
-        misalignment_mm=float(math.hypot(*spec.misalign_mm)),
-        outcome=facts["outcome"],
-        snap_times=snaps,
-        annotation_source="sim",
-        variant="nominal" if spec.variant == "nominal" else f"hard_negative:{spec.variant}",
-        seed=spec.seed,
-        extra=extra,
-    )
-    return Trial(meta, data), (waves if keep_audio else {})

@@ -74,27 +74,13 @@ def render(
         env={**os.environ, "TMPDIR": scratch},
     )
     try:
-        client = _connect(ViewerClient, port, proc)
-        client.open(str(rrd))
-        deadline = time.monotonic() + 60
-        while client.get_state().loading and time.monotonic() < deadline:
-            time.sleep(0.5)
-        if trial_list:
-            # the viewer registers a multi-recording .rrd in its own catalog as a dataset
-            # (named after the application id) whose segments are the recordings
-            state = client.get_state()
-            dataset_id = state.active_recording.split(":")[1]
-            client.open(f"{state.catalog_url}/entry/{dataset_id}")
-        elif at_s is not None:
-            client.set_time(TIMELINE, duration=float(at_s), play_state="paused")
-        else:
-            client.set_time(TIMELINE, play_state="paused")
-        # let the software rasteriser paint and the start-up notifications fade out
-        time.sleep(settle_s)
-        tmp = png.with_name(f".{png.name}.partial.png")
-        tmp.write_bytes(client.take_screenshot())
-        os.replace(tmp, png)
-        return png
+        return _shoot(ViewerClient, port, proc, rrd, png, at_s, settle_s, trial_list)
+    except SnapfitError:
+        raise
+    except Exception as e:  # noqa: BLE001 - the viewer died mid-conversation (no adapter)
+        if proc.poll() is not None:
+            raise SnapfitError(_NO_ADAPTER.format(rc=proc.returncode)) from e
+        raise
     finally:
         proc.terminate()
         try:
@@ -105,15 +91,43 @@ def render(
         shutil.rmtree(scratch, ignore_errors=True)
 
 
+_NO_ADAPTER = (
+    "headless rerun viewer exited ({rc}); it needs a graphics adapter "
+    "(a GPU, or Mesa's software Vulkan: apt-get install mesa-vulkan-drivers)"
+)
+
+
+def _shoot(viewer_client, port, proc, rrd, png, at_s, settle_s, trial_list) -> Path:
+    """Drive the started viewer: open ``rrd``, place the cursor, save the screenshot."""
+    client = _connect(viewer_client, port, proc)
+    client.open(str(rrd))
+    deadline = time.monotonic() + 60
+    while client.get_state().loading and time.monotonic() < deadline:
+        time.sleep(0.5)
+    if trial_list:
+        # the viewer registers a multi-recording .rrd in its own catalog as a dataset
+        # (named after the application id) whose segments are the recordings
+        state = client.get_state()
+        dataset_id = state.active_recording.split(":")[1]
+        client.open(f"{state.catalog_url}/entry/{dataset_id}")
+    elif at_s is not None:
+        client.set_time(TIMELINE, duration=float(at_s), play_state="paused")
+    else:
+        client.set_time(TIMELINE, play_state="paused")
+    # let the software rasteriser paint and the start-up notifications fade out
+    time.sleep(settle_s)
+    tmp = png.with_name(f".{png.name}.partial.png")
+    tmp.write_bytes(client.take_screenshot())
+    os.replace(tmp, png)
+    return png
+
+
 def _connect(viewer_client: type, port: int, proc) -> object:
     deadline = time.monotonic() + 30
     last: Exception | None = None
     while time.monotonic() < deadline:
         if proc.poll() is not None:
-            raise SnapfitError(
-                f"headless rerun viewer exited ({proc.returncode}); it needs a graphics adapter "
-                "(a GPU, or Mesa's software Vulkan: apt-get install mesa-vulkan-drivers)"
-            )
+            raise SnapfitError(_NO_ADAPTER.format(rc=proc.returncode))
         try:
             client = viewer_client.connect(f"rerun+http://127.0.0.1:{port}/proxy")
             client.get_state()

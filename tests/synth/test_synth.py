@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 from snapfit.dataset import open_dataset, standard_channels, validate
-from snapfit.dataset.synth import synthesize
+from snapfit.synth import synthesize
 
 SMALL = {
     "n_trials": 6,

@@ -135,7 +135,8 @@ def _plan_hash(opts: dict[str, Any]) -> str:
 def _run_shard(opts: dict[str, Any], shard: int, work: str) -> int:
     """Simulate one shard and cache it (runs in a worker process)."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    from snapfit.sim.collect import load_sensor_conf, run_trial
+    from snapfit.sim.collect import load_sensor_conf
+    from snapfit.synth.trial import run_trial
 
     sensor_cfg = opts.get("sensor_cfg") or load_sensor_conf("default")
     n, size = int(opts["n_trials"]), int(opts["shard_size"])
