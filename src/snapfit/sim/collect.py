@@ -31,7 +31,50 @@ from snapfit.sim.parts import SnapLaw
 from snapfit.sim.robots import conf_dir, sensor_layout
 from snapfit.sim.world import TIMESTEP, World, build_world
 
-VARIANTS = ("nominal", "aggressive_approach", "command_change", "stick_slip")
+VARIANTS = (
+    "nominal",
+    "aggressive_approach",
+    "command_change",
+    "stick_slip",
+    "short_stroke",
+    "already_seated",
+)
+
+
+@dataclass(frozen=True)
+class Timeline:
+    """What happens after the insertion stops (the defaults: the old, short trial).
+
+    ``dwell_s``: pressed and still after the stop; ``release``: the gripper opens (role
+    insert) or the pusher lets go (role hold) over ``release_s``, then after
+    ``retract_pause_s`` the arm (or pusher) backs off ``retract_mm`` at
+    ``retract_speed_mm_s``; ``post_s`` of rest end the trial.
+    """
+
+    dwell_s: float = 0.0
+    release: bool = False
+    release_s: float = 0.04
+    retract_pause_s: float = 0.2
+    retract_mm: float = 30.0
+    retract_speed_mm_s: float = 50.0
+
+
+@dataclass(frozen=True)
+class Events:
+    """Confounders at absolute trial times [s] (drawn by the synthesiser's scenario).
+
+    ``bumps``: (t, duration_s, fx, fy, fz) half-sine force [N] on the hand;
+    ``gain_switches``: (t, factor) the translational stiffness is multiplied by factor;
+    ``regrips``: (t, factor) the grasp force steps to factor x nominal (gripper actuation);
+    ``clicks``: (t, amplitude, frequency_hz) airborne/structure-borne clicks (microphone);
+    ``noise_bursts``: (t0, duration_s, gain) a nearby arm's motors running (microphone).
+    """
+
+    bumps: tuple[tuple[float, ...], ...] = ()
+    gain_switches: tuple[tuple[float, float], ...] = ()
+    regrips: tuple[tuple[float, float], ...] = ()
+    clicks: tuple[tuple[float, float, float], ...] = ()
+    noise_bursts: tuple[tuple[float, float, float], ...] = ()
 
 
 @dataclass
@@ -47,12 +90,23 @@ class TrialSpec:
     variant: str = "nominal"
     f_peak_scale: float = 1.0  # part-to-part variation of the latch force
     friction_scale: float = 1.0
+    static_ratio: float | None = None  # static/kinetic friction of this part (None: catalog)
     approach_s: float = 0.8  # free-space time before first contact at the commanded speed
     pre_s: float = 0.3
     post_s: float = 0.6
     stop_delay_s: float = 0.1  # the collection script's reaction time after seating (assumed)
     stiffness: tuple[float, ...] | None = None  # None: the robot's collect_stiffness
     variant_params: dict[str, float] = field(default_factory=dict)
+    timeline: Timeline = field(default_factory=Timeline)
+    events: Events = field(default_factory=Events)
+    # posture: offset of the start point from the robot's tcp_ready [m] and tilt of the
+    # insertion axis from vertical (rotation vector, rad)
+    tcp_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    tilt_rad: tuple[float, float] = (0.0, 0.0)
+    drive_nuisance: bool = False  # motor/gear ripple and controller chatter in the torques
+    grasp_stiffness_N_m: float | None = None  # finger-pad compliance (None: rigid grasp)
+    contact_tap: bool = False  # the impact at first touch (see ``SnapLaw``)
+    nuisance: dict[str, float] = field(default_factory=dict)  # per-trial sensor couplings
     seed: int = 0
 
 
@@ -92,9 +146,69 @@ class RawLog:
     """The 1 kHz truth of one trial (arrays of n steps)."""
 
     sens: np.ndarray  # sensordata per step
-    tau_applied: np.ndarray  # python-side motor torque (Coriolis + null space) per step
-    phys: np.ndarray  # depth x, rate v, interface force, lateral fx, fy per step
+    tau_applied: np.ndarray  # python-side motor torque (Coriolis + null space + drive) per step
+    # columns: see PHYS_COLS
+    phys: np.ndarray
     n: int
+    jac: np.ndarray | None = None  # 6 x n_joints tool Jacobian at the start posture
+    rot: np.ndarray | None = None  # 3 x 3 load-cell frame (columns: its axes in world)
+
+
+#: the 1 kHz truth columns: depth x, rate v, interface force, lateral fx, fy, the world-frame
+#: force on the tool from outside (interface + bumps), the grip factor (1 held, 0
+#: released), the contact-tap force, the tool tip's world position
+PHYS_COLS = 13
+TOOL_F, GRIP, TAP, TIP = slice(5, 8), 8, 9, slice(10, 13)
+
+
+def _drive(w: World, d: mujoco.MjData, K: tuple[float, ...], rng) -> tuple[np.ndarray, ...]:
+    """Per-trial motor/gear ripple amplitudes and phases, and the chatter torque sd.
+
+    Ripple: a harmonic drive's torque ripple at ``ripple_lobes`` per wave-generator turn
+    (the motor turns ``gear_ratio`` times per joint turn), so its frequency follows joint
+    speed; its amplitude is ``ripple_frac`` of the transmitted (gravity) torque plus a floor.
+    Chatter: the 1 kHz controller's damping acts on the velocity estimate's noise, so each
+    step adds D_q * noise, D_q = diag(J^T D J) at the start posture (derived).
+    """
+    dr = w.robot.raw.get("drive", {})
+    nj = w.robot.n_joints
+    mujoco.mj_forward(w.model, d)
+    tau_g = np.abs(d.qfrc_bias[:nj])
+    amp = float(dr.get("ripple_frac", 0.0)) * tau_g + float(dr.get("ripple_floor_Nm", 0.0))
+    freq = float(dr.get("ripple_lobes", 2.0)) * np.asarray(dr.get("gear_ratio", [100.0] * nj))
+    phase = rng.uniform(0.0, 2 * np.pi, nj)
+    J = _jacobian(w, d)
+    Dc = np.concatenate([2.0 * np.sqrt(np.asarray(K[:3])), np.zeros(3)])
+    Dq = np.einsum("ij,i,ij->j", J, Dc, J)
+    chatter = Dq * float(w.robot.encoder["vel_noise_rad_s"])
+    return amp, freq, phase, chatter
+
+
+def _jacobian(w: World, d: mujoco.MjData) -> np.ndarray:
+    m = w.model
+    jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+    mujoco.mj_jacSite(m, d, jp, jr, m.site("ee").id)
+    nj = w.robot.n_joints
+    return np.vstack([jp[:, :nj], jr[:, :nj]])
+
+
+def _half_sine(t: float, t0: float, dur: float) -> float:
+    return math.sin(math.pi * (t - t0) / dur) if t0 <= t < t0 + dur else 0.0
+
+
+def _start_posture(w: World, spec: TrialSpec) -> np.ndarray:
+    """Joint angles of this trial's start pose (the world's ready pose unless varied)."""
+    if not any(spec.tcp_offset_m) and not any(spec.tilt_rad):
+        return w.q_ready
+    from snapfit.sim.world import solve_ready
+
+    tcp = np.asarray(w.robot.tcp_ready) + np.asarray(spec.tcp_offset_m)
+    rv = np.array([spec.tilt_rad[0], spec.tilt_rad[1], 0.0])
+    quat = np.empty(4)
+    mujoco.mju_axisAngle2Quat(quat, rv / (np.linalg.norm(rv) or 1.0), float(np.linalg.norm(rv)))
+    axis = np.empty(3)
+    mujoco.mju_rotVecQuat(axis, np.array([0.0, 0.0, -1.0]), quat)
+    return solve_ready(w.model, w.robot, tcp=tcp, axis=axis)
 
 
 def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
@@ -108,15 +222,25 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
         part = part.scaled(
             friction_over={"static_ratio": spec.variant_params.get("static_ratio", 3.0)}
         )
-    law = SnapLaw(part)
+    elif spec.static_ratio is not None:
+        part = part.scaled(friction_over={"static_ratio": spec.static_ratio})
+    seated_already = spec.variant == "already_seated"
+    law = SnapLaw(part, pre_seated=seated_already, tap=spec.contact_tap)
     K = tuple(spec.stiffness or w.robot.collect_stiffness)
+    rng = np.random.default_rng([spec.seed, spec.trial_id, 3])
+    tl, ev = spec.timeline, spec.events
 
-    d.qpos[:nj] = w.q_ready
+    d.qpos[:nj] = _start_posture(w, spec)
     mujoco.mj_forward(m, d)
     ctl = CartesianImpedance(m, d, w.robot, stiffness=K)
+    ctl.q_post = d.qpos[:nj].copy()  # the null-space posture is this trial's start pose
     ctl.hold_current()
     tip0, quat0 = ctl.ee_pose()
     zt = d.site_xmat[ctl.site].reshape(3, 3)[:, 2].copy()  # tool axis (down)
+    jac0 = _jacobian(w, d)
+    rot0 = d.site_xmat[w.loadcell_site].reshape(3, 3).copy()
+    if spec.drive_nuisance:
+        r_amp, r_freq, r_phase, chatter = _drive(w, d, K, rng)
     insert = spec.role == "insert"
     u = zt if insert else -zt  # insertion direction of the part
     v_nom = spec.speed_mm_s * 1e-3
@@ -133,16 +257,25 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
     # the target may run ahead of the tool by the impedance lag at the guard force
     end_mm = part.end.get("bottom_mm", part.end["at_mm"])
     travel = gap + end_mm * 1e-3 + w.robot.collision_force_N / K[2] + 0.003
+    if spec.variant == "short_stroke":  # the stroke ends in the lead-in/engagement
+        la = part.latches[0]
+        travel = gap + spec.variant_params["depth_frac"] * (la.start_mm + la.engage_mm) * 1e-3
     t_motion_max = travel / v_nom + 1.0
-    n_max = int((spec.pre_s + t_motion_max + spec.post_s) / TIMESTEP) + 2
+    t_tail = tl.dwell_s + (
+        tl.release_s + tl.retract_pause_s + tl.retract_mm / tl.retract_speed_mm_s
+        if tl.release
+        else 0.0
+    )
+    n_max = int((spec.pre_s + t_motion_max + t_tail + spec.post_s) / TIMESTEP) + 2
     ns = m.nsensordata
     sens = np.zeros((n_max, ns))
     tau_app = np.zeros((n_max, nj))
-    phys = np.zeros((n_max, 5))
+    phys = np.zeros((n_max, PHYS_COLS))
 
     xp = d.xpos
     xf = d.xfrc_applied
     pb, mb = w.part_body, w.mate_body
+    hand = m.body("hand").id
     ux, uy, uz = (float(c) for c in u)
     guard = w.robot.collision_force_N
     lay = sensor_layout(nj)
@@ -159,27 +292,60 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
     halt_force = 0.0
     k_pre = int(spec.pre_s / TIMESTEP)
     k_end = n_max
+    k_release = k_retract = None
+    held_pos = None  # where a halted arm holds (the reflex stop)
+    retract_v = tl.retract_speed_mm_s * 1e-3
+    retract_end = None
+    grip = 1.0
+    switches = sorted(ev.gain_switches)
+    regrips = sorted(ev.regrips)
+    grip_nominal = 1.0
+    k_grasp = spec.grasp_stiffness_N_m
+    f_last = 0.0
     for k in range(n_max):
         t = k * TIMESTEP
+        if k_retract is not None and k == k_retract and held_pos is not None:
+            # a halted arm retracts from where it stopped, not from its old target
+            s_cmd = float((held_pos - tip0) @ u)
+            retract_end = s_cmd - tl.retract_mm * 1e-3
+            held_pos = None
         if stop_k is None and k >= k_pre and s_cmd < travel:
             s_cmd += _speed_profile(spec, t - spec.pre_s) * TIMESTEP
+        elif k_retract is not None and k >= k_retract:
+            s_cmd = max(s_cmd - retract_v * TIMESTEP, retract_end)
+        if held_pos is None:
             if insert:
                 d.mocap_pos[ctl.mocap] = tip0 + u * s_cmd
             else:
                 d.ctrl[pusher_ctrl] = s_cmd
+        while switches and t >= switches[0][0]:
+            f = switches.pop(0)[1]
+            ctl.set_stiffness([K[0] * f, K[1] * f, K[2] * f, K[3], K[4], K[5]])
+        while regrips and t >= regrips[0][0]:
+            grip_nominal = regrips.pop(0)[1]
+        if k_release is not None:
+            grip = max(0.0, 1.0 - (k - k_release) * TIMESTEP / tl.release_s)
+        else:
+            grip = grip_nominal
         mujoco.mj_step1(m, d)
         # interface kinematics (positions are current after step1)
         rx = xp[pb, 0] - xp[mb, 0]
         ry = xp[pb, 1] - xp[mb, 1]
         rz = xp[pb, 2] - xp[mb, 2]
         x = rx * ux + ry * uy + rz * uz
+        if k_grasp:  # the part lags the fingers by the pad deflection (quasi-static)
+            x -= f_last / k_grasp
         v = 0.0 if x_prev is None else (x - x_prev) / TIMESTEP
         x_prev = x
-        f_ax, fx, fy = law.step(x, v, rx - x * ux, ry - x * uy, t)
-        # force on the part: axial resistance against u, lateral centring
-        fpx = -f_ax * ux + fx
-        fpy = -f_ax * uy + fy
-        fpz = -f_ax * uz
+        if k_release is None or grip > 0.0:
+            f_ax, fx, fy = law.step(x, v, rx - x * ux, ry - x * uy, t)
+        else:
+            f_ax = fx = fy = 0.0
+        f_last = f_ax
+        held = grip if k_release is not None else 1.0  # the released part pushes nothing
+        fpx = (-f_ax * ux + fx) * held
+        fpy = (-f_ax * uy + fy) * held
+        fpz = -f_ax * uz * held
         xf[pb, 0] = fpx
         xf[pb, 1] = fpy
         xf[pb, 2] = fpz
@@ -187,16 +353,31 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
             xf[mb, 0] = -fpx
             xf[mb, 1] = -fpy
             xf[mb, 2] = -fpz
+        bx = by = bz = 0.0
+        for tb, dur, fbx, fby, fbz in ev.bumps:
+            h = _half_sine(t, tb, dur)
+            bx, by, bz = bx + h * fbx, by + h * fby, bz + h * fbz
+        xf[hand, 0], xf[hand, 1], xf[hand, 2] = bx, by, bz
         ctl.apply()
+        if spec.drive_nuisance:
+            q = d.qpos[:nj]
+            d.qfrc_applied[:nj] += r_amp * np.sin(r_freq * q + r_phase)
+            d.qfrc_applied[:nj] += chatter * rng.standard_normal(nj)
         mujoco.mj_step2(m, d)
         sens[k] = d.sensordata
         tau_app[k] = d.qfrc_applied[:nj]
         row = phys[k]
         row[0] = x
         row[1] = v
-        row[2] = f_ax
+        row[2] = f_ax * held
         row[3] = fx
         row[4] = fy
+        # force on the tool from outside: the part's reaction (role insert) or the mate's
+        tool_f = (fpx, fpy, fpz) if insert else (-fpx, -fpy, -fpz)
+        row[TOOL_F] = (tool_f[0] + bx, tool_f[1] + by, tool_f[2] + bz)
+        row[GRIP] = grip
+        row[TAP] = law.last_tap
+        row[TIP] = d.site_xpos[ctl.site]
         if stop_k is None:
             # the robot's force guard: compensated axial load-cell force (as on the robot)
             sd = d.sensordata
@@ -210,6 +391,8 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
                 halt_force = abs(f_axial)
                 if seated_k is None:
                     outcome = "jam" if law.jammed else "premature_halt"
+                    if seated_already:
+                        outcome = "no_engagement"  # nothing left to engage: no snap
                     halt = True
                 else:
                     stop_k = k  # already seated: just stop pushing (no reflex release)
@@ -219,15 +402,30 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
                 outcome = "success"
             elif seated_k is not None and k - seated_k >= k_delay:
                 stop_k = k  # trajectory stops; the impedance keeps its residual push
+            elif s_cmd >= travel and spec.variant == "short_stroke":
+                outcome = "premature_halt" if law.contact else "no_engagement"
+                stop_k = k  # the stroke is over: the arm stays where its target is
             elif t - spec.pre_s > t_motion_max:
                 outcome = "premature_halt" if law.n_passed else "no_engagement"
                 halt = True
             if halt:
                 stop_k = k
+                held_pos = d.site_xpos[ctl.site].copy()
                 if insert:  # a halted robot holds the pose it is in (reflex stop)
-                    ctl.set_target(d.site_xpos[ctl.site].copy())
+                    ctl.set_target(held_pos)
+                else:
+                    held_pos = None
             if stop_k is not None:
-                k_end = min(n_max, k + int(spec.post_s / TIMESTEP) + 1)
+                k_dwell = k + int(tl.dwell_s / TIMESTEP)
+                if tl.release:
+                    k_release = k_dwell
+                    k_retract = k_release + int((tl.release_s + tl.retract_pause_s) / TIMESTEP)
+                    if held_pos is None:
+                        retract_end = s_cmd - tl.retract_mm * 1e-3
+                    k_tail = k_retract + int(tl.retract_mm * 1e-3 / retract_v / TIMESTEP)
+                else:
+                    k_tail = k_dwell
+                k_end = min(n_max, k_tail + int(spec.post_s / TIMESTEP) + 1)
         elif outcome == "success" and law.broken:
             outcome = "fracture"  # seated, then the residual/overshoot force cracked it
         if k + 1 >= k_end:
@@ -242,6 +440,7 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
         "snap_times": [float(t) for t in law.onsets],
         "latch_times_all": [float(t) for t in law.onsets],
         "snap_through_end_times": [float(t) for t in law.passed_times],
+        "contact_time": law.contact_time,
         "f_max_N": float(law.f_max),
         "jammed": bool(law.jammed),
         "jam_kind": law.jam_reason,
@@ -250,24 +449,57 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
         "halt_force_N": float(halt_force),
         "stop_time": None if stop_k is None else stop_k * TIMESTEP,
         "seated_time": None if seated_k is None else seated_k * TIMESTEP,
+        "release_time": None if k_release is None else k_release * TIMESTEP,
+        "retract_time": None if k_retract is None else k_retract * TIMESTEP,
         "insertion_dir": [ux, uy, uz],
     }
-    return RawLog(sens[:n], tau_app[:n], phys[:n], n), facts, w
+    return RawLog(sens[:n], tau_app[:n], phys[:n], n, jac0, rot0), facts, w
+
+
+def _make(cls, cfg: dict[str, Any]):
+    """A sensor model from its config block; keys that are not its fields (the ranges of
+    per-trial draws, read by the synthesiser) are left out."""
+    return cls(**{k: v for k, v in cfg.items() if k in cls.__dataclass_fields__})
+
+
+def _draw(nuis: dict[str, float], key: str, default: float) -> float:
+    return float(nuis.get(key, default))
 
 
 def sensorize(log: RawLog, w: World, spec: TrialSpec, sensor_cfg: dict[str, Any], rng):
-    """1 kHz truth -> 100 Hz channels of ``standard_channels()`` (+ optional waveforms)."""
+    """1 kHz truth -> 100 Hz channels of ``standard_channels()`` (+ optional waveforms).
+
+    Per-trial couplings (``spec.nuisance``, drawn by the synthesiser; missing keys take
+    the nominal value) scale what reaches each sensor; the arm's elastic mode
+    (``StructuralMode``) adds to every channel the tool's external forces excite.
+    """
     nj = w.robot.n_joints
     lay = sensor_layout(nj)
+    nu = spec.nuisance
     s = log.sens
-    q, qd = s[:, lay["qpos"]], s[:, lay["qvel"]]
+    q, qd = s[:, lay["qpos"]], s[:, lay["qvel"]].copy()
     tau_motor = s[:, lay["tau_act"]] + log.tau_applied
+    acc_true = s[:, lay["acc"]].copy()
     g0 = w.n_arm_sensors
     # world z in the load-cell frame = z components of the cell's x, y, z axes
     gz = s[:, [g0 + 2, g0 + 5, g0 + 8]]
-    # the cell reads the hand's force on the tool; remove the tool's weight (+m g up)
-    f_cell = s[:, lay["force"]] - w.tool_mass * 9.81 * gz
+    f_meas = s[:, lay["force"]].copy()
     tq = s[:, lay["torque"]]
+    struct = w.robot.raw.get("structure")
+    R = log.rot if log.rot is not None else np.eye(3)  # the tool keeps its orientation
+    if struct is not None and log.jac is not None:
+        mode = S.StructuralMode(**struct)
+        _, yd, ydd = mode.response(log.phys[:, TOOL_F])
+        acc_true += ydd @ R  # world -> sensor frame (R's columns: sensor axes in world)
+        f_meas += w.tool_mass * (ydd @ R)
+        Jp = log.jac[:3]
+        qd += yd @ np.linalg.pinv(Jp).T  # link-side encoders see the deflection rate
+        tau_motor -= mode.m_eff_kg * (ydd @ Jp)  # the joints carry the mode's inertia
+    # the cell reads the hand's force on the tool; remove the tool's weight (+m g up) with
+    # the nominal tool mass and the cell's nominal orientation: both are a little off
+    m_err = _draw(nu, "tool_mass_error", 0.0)
+    gz_est = gz @ S.small_rotation(rng, _draw(nu, "cell_tilt_rad", 0.0)).T
+    f_cell = f_meas - w.tool_mass * (1.0 + m_err) * 9.81 * gz_est
     data: dict[str, np.ndarray] = {}
     aa = S.AntiAlias(**sensor_cfg["anti_alias"])
     enc = S.JointEncoder(**w.robot.encoder)
@@ -278,40 +510,96 @@ def sensorize(log: RawLog, w: World, spec: TrialSpec, sensor_cfg: dict[str, Any]
         data[f"joint_pos_{j}"] = qm[:, j]
         data[f"joint_vel_{j}"] = vm[:, j]
         data[f"joint_effort_{j}"] = eff[:, j]
-    lc = S.LoadCell(**sensor_cfg["load_cell"])
+    lc_cfg = sensor_cfg["load_cell"]
+    lc = _make(S.LoadCell, lc_cfg)
+    axial, shear = f_cell[:, 2].copy(), f_cell[:, 0].copy()
+    # crosstalk between the axes, side-load error and the drag of the cable as the tool moves
+    axial += _draw(nu, "crosstalk_axial", 0.0) * shear
+    axial += _draw(nu, "side_load", 0.0) * np.hypot(f_cell[:, 0], f_cell[:, 1])
+    shear += _draw(nu, "crosstalk_shear", 0.0) * f_cell[:, 2]
+    k_cab = _draw(nu, "cable_N_m", 0.0)
+    if k_cab:
+        disp = (log.phys[:, TIP] - log.phys[0, TIP]) @ R  # tool travel in the cell frame
+        axial += k_cab * disp[:, 2]
+        shear += k_cab * disp[:, 0]
     # compression (the mate pushing back on the part) is positive axial force
-    data["load_axial"] = lc.process(f_cell[:, 2], rng, aa)
-    data["load_shear"] = lc.process(f_cell[:, 0], rng, aa)
-    acc = S.Accelerometer(**sensor_cfg["accelerometer"])
-    a = acc.process(s[:, lay["acc"]], rng, aa)
+    data["load_axial"] = lc.process(axial, rng, aa)
+    data["load_shear"] = lc.process(shear, rng, aa)
+    acc = _make(S.Accelerometer, sensor_cfg["accelerometer"])
+    acc_rot = S.small_rotation(rng, _draw(nu, "acc_tilt_rad", 0.0))
+    a = acc.process(acc_true @ acc_rot.T, rng, aa)
     for i, ax in enumerate("xyz"):
         data[f"acc_{ax}"] = a[:, i]
-    mc = sensor_cfg["microphone"]
-    force = log.phys[:, 2]
-    slide = np.abs(log.phys[:, 1]) * np.abs(force)
-    modal, fric = S.modal_sound(
-        force, slide, w.part.modes, rng, mc["fs"], mc["excite_gain"], mc["friction_gain"]
-    )
-    speed = np.abs(qd).sum(axis=1)
-    waves = {}
-    for mount in ("interface", "gripper"):
-        mic = S.ContactMicrophone(fs=mc["fs"], **mc[mount])
-        wave = mic.waveform(modal, fric, speed, rng)
-        waves[mount] = wave.astype(np.float32)
-        data[f"mic_{mount}"] = mic.envelope(wave)
+    data.update(_microphones(log, w, spec, sensor_cfg, rng, qd))
+    waves = data.pop("_waves")
     fc = dict(sensor_cfg["fsr"])
     grip = fc.pop("grip_N")
-    coup = fc.pop("axial_coupling")
+    coup = _draw(nu, "fsr_axial_coupling", fc.pop("axial_coupling"))
     sep = fc.pop("pad_separation_m")
-    pad = S.FSRPad(**fc)
+    lever = _draw(nu, "grasp_lever_scale", 1.0)
+    grip_f = log.phys[:, GRIP]
     # pad pressure: grasp + a share of the axial load; the moment about the cell's x axis
     # (lateral load at the tip) shifts pressure from one pad to the other
-    shift = tq[:, 0] / sep
+    shift = lever * tq[:, 0] / sep
     for k, sign in enumerate((1.0, -1.0)):
+        fc["gain"] = _draw(nu, f"fsr_gain_{k}", 1.0)
+        fc["area_sat_N"] = nu.get(f"fsr_area_sat_{k}")
+        pad = _make(S.FSRPad, fc)
         data[f"tactile_{k}"] = pad.process(
-            grip + coup * np.abs(f_cell[:, 2]) + sign * shift, rng, aa
+            grip_f * (grip + coup * np.abs(f_cell[:, 2]) + sign * shift), rng, aa
         )
     n_out = log.n // S.RATIO
     for key in list(data):
         data[key] = np.asarray(data[key][:n_out], np.float32)
     return data, waves
+
+
+def _microphones(log: RawLog, w: World, spec: TrialSpec, sensor_cfg, rng, qd) -> dict:
+    """Both contact microphones: the part's modes, the hand's modes, the motors, the room."""
+    mc = sensor_cfg["microphone"]
+    nu, ev = spec.nuisance, spec.events
+    fs = int(mc["fs"])
+    force = log.phys[:, 2]
+    slide = np.abs(log.phys[:, 1]) * np.abs(force)
+    modal, fric = S.modal_sound(
+        force, slide, w.part.modes, rng, fs, mc["excite_gain"], mc["friction_gain"]
+    )
+    hand = np.zeros_like(modal)
+    if mc.get("hand_modes"):
+        # every force on the tool from outside rings the hand's housing
+        f_tool = np.linalg.norm(log.phys[:, TOOL_F], axis=1)
+        hand, _ = S.modal_sound(
+            f_tool, np.zeros_like(f_tool), mc["hand_modes"], rng, fs, mc["excite_gain"], 0.0
+        )
+    speed = np.abs(qd).sum(axis=1)
+    n16 = len(modal)
+    up = fs // int(S.PHYS_HZ)
+    # the gripper's own motor while it opens or re-grips, a neighbour's motors in bursts
+    grip_f = log.phys[:, GRIP]
+    grip_motor = (np.abs(np.gradient(grip_f)) > 1e-6).astype(float)
+    grip_motor = np.repeat(grip_motor, up)
+    burst = np.zeros(n16)
+    for t0, dur, gain in ev.noise_bursts:
+        burst[int(t0 * fs) : int((t0 + dur) * fs)] += gain
+    click = S.clicks(n16, fs, ev.clicks, rng)
+    out: dict[str, Any] = {"_waves": {}}
+    room = _draw(nu, "room_gain", 1.0)
+    for mount in ("interface", "gripper"):
+        m = dict(mc[mount])
+        hand_c = m.pop("hand_coupling", 0.0)
+        grip_c = m.pop("gripper_motor_gain", 0.0)
+        click_c = m.pop("click_coupling", 0.0)
+        m["coupling"] *= _draw(nu, f"mic_coupling_{mount}", 1.0)
+        m["room_rms"] *= room
+        mic = S.ContactMicrophone(fs=fs, **m)
+        wave = mic.waveform(modal, fric, speed, rng)
+        motor = S._motor_noise(n16, fs, rng)
+        wave = (
+            wave
+            + m["coupling"] * hand_c * hand
+            + (grip_c * grip_motor + m["motor_gain"] * burst) * motor
+            + click_c * click
+        )
+        out["_waves"][mount] = wave.astype(np.float32)
+        out[f"mic_{mount}"] = mic.envelope(wave)
+    return out

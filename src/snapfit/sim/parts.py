@@ -150,6 +150,10 @@ class SnapLaw:
 
     part: PartSpec
     stick_slip: bool = False
+    pre_seated: bool = False  # the part is already in: every latch passed, depth from the seat
+    tap: bool = False  # the impact at first touch (a half-sine pulse, see ``_tap``)
+    contact_time: float | None = None
+    last_tap: float = 0.0
     onsets: list[float] = field(default_factory=list)
     passed_times: list[float] = field(default_factory=list)  # end of each snap-through drop
     fracture_time: float | None = None
@@ -167,8 +171,14 @@ class SnapLaw:
             (la.start_mm * mm, la.engage_mm * mm, la.f_peak_N, la.drop_mm * mm, la.shape)
             for la in p.latches
         ]
-        self._passed = [False] * len(self._lat)
-        self._onset_seen = [False] * len(self._lat)
+        self._passed = [self.pre_seated] * len(self._lat)
+        self._onset_seen = [self.pre_seated] * len(self._lat)
+        self._x0 = p.seat_mm * mm if self.pre_seated else 0.0
+        self._tap_v = 0.0
+        # first touch: the part (and the finger pads, assumed 0.02 kg) hits the mate's
+        # plastic (k = the wall stiffness below): a half-sine of peak v sqrt(k m) (1 + e)/2
+        # over pi sqrt(m / k), restitution e = 0.3 (derived: Hertz-free linear impact)
+        self._tap_m = p.mass_kg + 0.02
         self._broken = False
         e = p.end
         self._end_type = e["type"]
@@ -219,8 +229,14 @@ class SnapLaw:
             return 0.0, 0.0, 0.0
         if not self.contact:
             self.contact = True
+            self.contact_time = t
+            self._tap_v = max(v, 0.0)
             if math.hypot(lat_x, lat_y) > self._capture:
                 self.jammed, self.jam_reason = True, "rim"
+        tap = self._tap(t) if self.tap else 0.0
+        self.last_tap = tap
+        if self.pre_seated:
+            x = x + self._x0 if x > 0.0 else x
         if not self.jammed and not self._in_bore and x >= self._lead_in:
             self._in_bore = True
             if self._clearance is not None and math.hypot(lat_x, lat_y) > self._clearance:
@@ -230,11 +246,11 @@ class SnapLaw:
             # a stiff wall where it stuck (rim or bore), friction against sliding sideways
             u = x - self._jam_at
             f = max(self._k_wall * u + self._c_wall * v, 0.0) if u > 0.0 else 0.0
-            self._track(f, t)
-            return f, 0.0, 0.0
+            self._track(f + tap, t)
+            return f + tap, 0.0, 0.0
         if x <= 0.0:
-            self.last_force = 0.0
-            return 0.0, 0.0, 0.0
+            self.last_force = tap
+            return tap, 0.0, 0.0
         # the contact load builds over the lead-in (the chamfer's slope takes the part from a
         # touch to full centring), not as a step at the first touch
         engaged = min(1.0, x / self._lead_in) if self._lead_in > 0.0 else 1.0
@@ -274,8 +290,18 @@ class SnapLaw:
                 f += self._ret_pre + self._ret_k * (x - self._end_at)
             if x > self._bottom:
                 f += max(self._end_k * (x - self._bottom) + self._end_c * v, 0.0)
-        self._track(f, t)
-        return f, fx, fy
+        self._track(f + tap, t)
+        return f + tap, fx, fy
+
+    def _tap(self, t: float) -> float:
+        if self.contact_time is None or self._tap_v <= 0.0:
+            return 0.0
+        m, k = self._tap_m, self._k_wall
+        dur = math.pi * math.sqrt(m / k)
+        dt = t - self.contact_time
+        if dt >= dur:
+            return 0.0
+        return self._tap_v * math.sqrt(k * m) * 0.65 * math.sin(math.pi * dt / dur)
 
     def _track(self, f: float, t: float) -> None:
         self.last_force = f

@@ -120,9 +120,14 @@ class LoadCell:
     cutoff_hz: float
     resolution_N: float
     range_N: float
+    offset_sd_N: float = 0.0  # per-trial zero offset left after taring (sd)
+    drift_sd_N_s: float = 0.0  # per-trial thermal zero drift rate (sd)
 
     def process(self, f: np.ndarray, rng: np.random.Generator, aa=None) -> np.ndarray:
         y = _lowpass1(f, self.cutoff_hz) + rng.normal(0.0, self.noise_N, f.shape)
+        if self.offset_sd_N > 0.0 or self.drift_sd_N_s > 0.0:
+            t = np.arange(len(f)) / PHYS_HZ
+            y = y + rng.normal(0.0, self.offset_sd_N) + rng.normal(0.0, self.drift_sd_N_s) * t
         y = np.clip(
             np.round(y / self.resolution_N) * self.resolution_N, -self.range_N, self.range_N
         )
@@ -257,9 +262,17 @@ class FSRPad:
     adc_bits: int
     noise_N: float
     creep_per_s: float
+    hysteresis: float = 0.0  # rate-independent hysteresis (fraction, see play_hysteresis)
+    drift_per_decade: float = 0.0  # gain drift under load per decade of time
+    gain: float = 1.0  # this pad's sensitivity (part-to-part spread)
+    area_sat_N: float | None = None  # force at which the contact area fills the pad
 
     def process(self, f: np.ndarray, rng: np.random.Generator, aa=None) -> np.ndarray:
         f = np.clip(np.asarray(f, float), 0.0, None)
+        f = self.gain * log_drift(play_hysteresis(f, self.hysteresis), self.drift_per_decade)
+        if self.area_sat_N:
+            # once the contact patch covers the active area, more force adds little
+            f = self.area_sat_N * np.tanh(f / self.area_sat_N)
         a_up = np.exp(-1.0 / self.tau_rise_ms)
         a_dn = np.exp(-1.0 / self.tau_fall_ms)
         y = np.empty_like(f)
@@ -277,3 +290,100 @@ class FSRPad:
         lsb = fs / 2**self.adc_bits
         y = np.clip(np.round(y / lsb) * lsb, 0.0, fs)
         return (aa or decimate)(y)
+
+
+@dataclass(frozen=True)
+class StructuralMode:
+    """The arm's first elastic mode seen at the tool: harmonic-drive joint compliance in
+    series with the rigid MuJoCo chain, which has none (a small-signal linear overlay).
+
+    m_eff y'' + 2 zeta w m_eff y' + k y = F_ext(t), isotropic at the tool, with
+    k = joint_stiffness / lever^2 and w = sqrt(k / m_eff). Every force on the tool from
+    outside (the interface, bumps) drives it, so every impulsive event rings it.
+    """
+
+    joint_stiffness_Nm_rad: float
+    lever_m: float
+    m_eff_kg: float
+    zeta: float
+
+    @property
+    def omega(self) -> float:
+        """Natural angular frequency [rad/s]."""
+        return float(np.sqrt(self.joint_stiffness_Nm_rad / self.lever_m**2 / self.m_eff_kg))
+
+    @property
+    def freq_hz(self) -> float:
+        return self.omega / (2 * np.pi)
+
+    def response(self, f_ext: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Deflection y, velocity y', acceleration y'' (n, 3) for the force history (n, 3)."""
+        w = self.omega
+        m = self.m_eff_kg
+        k = m * w * w
+        c = 2.0 * self.zeta * w * m
+        # y/F = 1 / (m s^2 + c s + k), bilinear at 1 kHz (w dt ~ 0.15: accurate enough)
+        b, a = signal.bilinear([1.0], [m, c, k], fs=PHYS_HZ)
+        f_ext = np.asarray(f_ext, float)
+        # start in the static deflection of the first sample (no start-up ring)
+        zi = signal.lfilter_zi(b, a)[:, None] * f_ext[0][None, :]
+        y, _ = signal.lfilter(b, a, f_ext, axis=0, zi=zi)
+        yd = np.gradient(y, 1.0 / PHYS_HZ, axis=0)
+        ydd = (f_ext - c * yd - k * y) / m
+        return y, yd, ydd
+
+
+def play_hysteresis(f: np.ndarray, frac: float) -> np.ndarray:
+    """Rate-independent hysteresis: the output follows ``f`` only once it leaves the band
+    ``[f (1 - frac/2), f (1 + frac/2)]``, so unloading reads ``frac`` higher than loading
+    at the same force (an FSR datasheet's (R_F+ - R_F-)/R_F+ definition)."""
+    if frac <= 0.0:
+        return f
+    y = np.empty_like(f)
+    p = f[0]
+    lo, hi = 1.0 - frac / 2, 1.0 + frac / 2
+    for i, v in enumerate(f):
+        p = min(max(p, v * lo), v * hi)
+        y[i] = p
+    return y
+
+
+def log_drift(f: np.ndarray, per_decade: float, threshold: float = 0.1) -> np.ndarray:
+    """FSR drift under constant load: a gain rising ``per_decade`` per decade of time under
+    load (time since the force last rose above ``threshold``), as polymer FSRs are specified."""
+    if per_decade <= 0.0:
+        return f
+    loaded = f > threshold
+    t_load = np.zeros(len(f))
+    run = 0
+    for i, on in enumerate(loaded):
+        run = run + 1 if on else 0
+        t_load[i] = run / PHYS_HZ
+    return f * (1.0 + per_decade * np.log10(1.0 + t_load))
+
+
+def clicks(n: int, fs: int, events, rng) -> np.ndarray:
+    """Non-snap clicks (a nearby gripper, a tool set down): one damped mode per event,
+    3 ms decay, at its own frequency, starting at its time [s]."""
+    out = np.zeros(n)
+    for t0, amp, f in events:
+        i0 = int(t0 * fs)
+        if not 0 <= i0 < n:
+            continue
+        m = min(n - i0, int(0.03 * fs))
+        tt = np.arange(m) / fs
+        out[i0 : i0 + m] += (
+            amp * np.exp(-tt / 0.003) * np.sin(2 * np.pi * f * tt + rng.uniform(0, 2 * np.pi))
+        )
+    return out
+
+
+def small_rotation(rng, sd_rad: float) -> np.ndarray:
+    """A random rotation matrix of angle ~ N(0, sd) about a random axis (Rodrigues)."""
+    if sd_rad <= 0.0:
+        return np.eye(3)
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    ang = rng.normal(0.0, sd_rad)
+    Kx = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(ang) * Kx + (1 - np.cos(ang)) * Kx @ Kx

@@ -106,9 +106,16 @@ def build_xml(robot: RobotSpec, part: PartSpec, role: str) -> str:
 </mujoco>"""
 
 
-def solve_ready(model: mujoco.MjModel, spec: RobotSpec, prefix: str = "") -> np.ndarray:
-    """Joint angles putting ``<prefix>ee`` at ``tcp_ready`` (base frame) with the tool axis
-    pointing down (damped least squares from ``q_ready``, posture-regularised)."""
+def solve_ready(
+    model: mujoco.MjModel,
+    spec: RobotSpec,
+    prefix: str = "",
+    tcp: np.ndarray | None = None,
+    axis: np.ndarray | None = None,
+) -> np.ndarray:
+    """Joint angles putting ``<prefix>ee`` at ``tcp`` (base frame; default ``tcp_ready``)
+    with the tool axis along ``axis`` (world; default straight down), by damped least
+    squares from ``q_ready``, posture-regularised."""
     data = mujoco.MjData(model)
     n = spec.n_joints
     jid = model.joint(f"{prefix}j0").id
@@ -118,7 +125,8 @@ def solve_ready(model: mujoco.MjModel, spec: RobotSpec, prefix: str = "") -> np.
     q = np.array(spec.q_ready, float)
     R_goal = np.empty(9)
     mujoco.mju_quat2Mat(R_goal, TOOL_DOWN)
-    R_goal = R_goal.reshape(3, 3)
+    z_goal = R_goal.reshape(3, 3)[:, 2] if axis is None else np.asarray(axis, float)
+    tcp_goal = np.array(spec.tcp_ready if tcp is None else tcp, float)
     jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
     lo = np.array([r[0] for r in spec.joint_range])
     hi = np.array([r[1] for r in spec.joint_range])
@@ -126,12 +134,12 @@ def solve_ready(model: mujoco.MjModel, spec: RobotSpec, prefix: str = "") -> np.
         data.qpos[qa : qa + n] = q
         mujoco.mj_kinematics(model, data)
         mujoco.mj_comPos(model, data)
-        goal = data.xpos[base] + data.xmat[base].reshape(3, 3) @ np.array(spec.tcp_ready)
+        goal = data.xpos[base] + data.xmat[base].reshape(3, 3) @ tcp_goal
         e_p = goal - data.site_xpos[site]
         R = data.site_xmat[site].reshape(3, 3)
         # only the tool axis is constrained (roll about it is free: a 6-DoF arm's wrist
         # limits may not allow an arbitrary roll)
-        e_r = np.cross(R[:, 2], R_goal[:, 2])
+        e_r = np.cross(R[:, 2], z_goal)
         err = np.concatenate([e_p, e_r])
         if np.linalg.norm(err) < 1e-9:
             break

@@ -52,3 +52,20 @@ torque_sensor:
   noise_Nm: 0.03           # strain-gauge joint torque sensors, assumed
   bias_Nm: 0.05            # per-trial offset sd, assumed
   cutoff_hz: 300.0         # assumed
+# motor/gear ripple (snapfit.sim.collect._drive): harmonic drives ripple at two lobes per
+# wave-generator turn (Tuttle & Seering 1996: kinematic error at twice the input frequency),
+# the input turning gear_ratio times per joint turn; amplitude a fraction of the transmitted
+# torque (assumed 1 %) plus a floor (assumed)
+drive:
+  gear_ratio: [100, 100, 100, 100, 100, 100, 100]   # assumed (harmonic drives of this size class: 50-160)
+  ripple_lobes: 2
+  ripple_frac: 0.01
+  ripple_floor_Nm: 0.02
+# the first elastic mode at the tool (snapfit.sim.sensors.StructuralMode): joint stiffness
+# of a size-20 harmonic drive (datasheet order: K3 ~ 1.3e4 N*m/rad), over an assumed lever and
+# effective mass at the tool: f = sqrt(k / L^2 / m) / 2 pi
+structure:
+  joint_stiffness_Nm_rad: 13000.0
+  lever_m: 0.5
+  m_eff_kg: 2.5
+  zeta: 0.05              # assumed (bolted aluminium links with gear damping: 0.02-0.1)
