@@ -38,7 +38,7 @@ from snapfit.dataset.store import DatasetWriter
 from snapfit.errors import SnapfitError
 
 #: sources whose change makes a cached synthetic dataset stale
-_SIM_SOURCES = ("sim", "synth", "conf/part", "conf/robot", "conf/sensor")
+_SIM_SOURCES = ("sim", "synth", "conf/part", "conf/robot", "conf/sensor", "conf/scenario")
 #: Heal-like trial ids start here, clear of the FR3-like synthesis's 0..n-1
 HEAL_ID_OFFSET = 1_000_000
 

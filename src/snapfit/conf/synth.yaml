@@ -4,6 +4,7 @@ defaults:
   - _self_
   - robot: fr3
   - sensor: default
+  - scenario: bench_cell
   - preset: quick
 
 out: ???                     # dataset directory to write (must not hold a dataset yet)

@@ -104,7 +104,6 @@ class TrialSpec:
     tcp_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
     tilt_rad: tuple[float, float] = (0.0, 0.0)
     drive_nuisance: bool = False  # motor/gear ripple and controller chatter in the torques
-    grasp_stiffness_N_m: float | None = None  # finger-pad compliance (None: rigid grasp)
     contact_tap: bool = False  # the impact at first touch (see ``SnapLaw``)
     nuisance: dict[str, float] = field(default_factory=dict)  # per-trial sensor couplings
     seed: int = 0
@@ -300,8 +299,6 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
     switches = sorted(ev.gain_switches)
     regrips = sorted(ev.regrips)
     grip_nominal = 1.0
-    k_grasp = spec.grasp_stiffness_N_m
-    f_last = 0.0
     for k in range(n_max):
         t = k * TIMESTEP
         if k_retract is not None and k == k_retract and held_pos is not None:
@@ -323,7 +320,18 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
             ctl.set_stiffness([K[0] * f, K[1] * f, K[2] * f, K[3], K[4], K[5]])
         while regrips and t >= regrips[0][0]:
             grip_nominal = regrips.pop(0)[1]
-        if k_release is not None:
+        if k == k_release:
+            # the script takes the push off (target := where the tool is) before it opens the
+            # gripper, or the arm would lunge by the impedance lag once the part lets go
+            if insert:
+                held_pos = d.site_xpos[ctl.site].copy()
+                ctl.set_target(held_pos)
+            else:
+                s_cmd = float(d.qpos[m.jnt_qposadr[m.joint("pusher").id]])
+                d.ctrl[pusher_ctrl] = s_cmd
+                retract_end = s_cmd - tl.retract_mm * 1e-3
+        released = k_release is not None and k >= k_release
+        if released:
             grip = max(0.0, 1.0 - (k - k_release) * TIMESTEP / tl.release_s)
         else:
             grip = grip_nominal
@@ -333,16 +341,13 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
         ry = xp[pb, 1] - xp[mb, 1]
         rz = xp[pb, 2] - xp[mb, 2]
         x = rx * ux + ry * uy + rz * uz
-        if k_grasp:  # the part lags the fingers by the pad deflection (quasi-static)
-            x -= f_last / k_grasp
         v = 0.0 if x_prev is None else (x - x_prev) / TIMESTEP
         x_prev = x
-        if k_release is None or grip > 0.0:
+        if not released or grip > 0.0:
             f_ax, fx, fy = law.step(x, v, rx - x * ux, ry - x * uy, t)
         else:
             f_ax = fx = fy = 0.0
-        f_last = f_ax
-        held = grip if k_release is not None else 1.0  # the released part pushes nothing
+        held = grip if released else 1.0  # the released part pushes nothing
         fpx = (-f_ax * ux + fx) * held
         fpy = (-f_ax * uy + fy) * held
         fpz = -f_ax * uz * held
@@ -420,8 +425,6 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
                 if tl.release:
                     k_release = k_dwell
                     k_retract = k_release + int((tl.release_s + tl.retract_pause_s) / TIMESTEP)
-                    if held_pos is None:
-                        retract_end = s_cmd - tl.retract_mm * 1e-3
                     k_tail = k_retract + int(tl.retract_mm * 1e-3 / retract_v / TIMESTEP)
                 else:
                     k_tail = k_dwell

@@ -51,6 +51,7 @@ PLAN_KEYS = (
     "misalign_sd_mm",
     "approach_s",
     "sensor",
+    "scenario",
     "audio",
 )
 
@@ -83,6 +84,12 @@ def plan_trial(opts: dict[str, Any], i: int):
     """The i-th trial's specification, drawn from ``default_rng([seed, i])`` only."""
     from snapfit.sim.collect import TrialSpec
     from snapfit.sim.parts import draw_f_peak_scale
+    from snapfit.synth.scenario import (
+        apply_scenario,
+        draw_couplings,
+        load_scenario,
+        variant_params,
+    )
 
     rng = np.random.default_rng([int(opts["seed"]), i])
     parts = list(opts["parts"])
@@ -96,19 +103,8 @@ def plan_trial(opts: dict[str, Any], i: int):
     if u < float(opts["hard_negative_frac"]):
         variant = HARD_NEGATIVES[int(rng.integers(len(HARD_NEGATIVES)))]
     approach = float(rng.uniform(a_lo, a_hi))
-    if variant == "aggressive_approach":
-        fast = float(rng.uniform(1.8, 3.0))
-        # brake a little before contact (the gap is covered fast x quicker)
-        vp = {"fast": fast, "brake_s": approach / fast * float(rng.uniform(0.7, 0.9))}
-    elif variant == "command_change":
-        vp = {
-            "t0": float(rng.uniform(0.2, 0.8) * approach),
-            "dur": float(rng.uniform(0.05, 0.25)),
-            "factor": float(rng.choice([0.0, 0.4, 1.8])),
-        }
-    elif variant == "stick_slip":
-        vp = {"static_ratio": float(rng.uniform(2.5, 4.0))}
-    return TrialSpec(
+    vp = variant_params(rng, variant, approach)
+    spec = TrialSpec(
         trial_id=i,
         robot=opts["robot"],
         part=part,
@@ -122,6 +118,14 @@ def plan_trial(opts: dict[str, Any], i: int):
         variant_params=vp,
         seed=int(opts["seed"]),
     )
+    scen = opts.get("scenario") or {"name": "clean"}
+    if isinstance(scen, str):
+        scen = load_scenario(scen)
+    spec = apply_scenario(spec, scen, int(opts["seed"]), i)
+    sensor = opts.get("sensor")
+    if isinstance(sensor, dict):
+        spec.nuisance = draw_couplings(sensor, int(opts["seed"]), i)
+    return spec
 
 
 def _plan_hash(opts: dict[str, Any]) -> str:

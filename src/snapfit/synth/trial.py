@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -41,6 +42,11 @@ def run_trial(
         taxonomy=w.part.taxonomy,
         variant_params=spec.variant_params,
         annotation_jitter_ms=float(annotation_jitter_ms),
+        timeline=dataclasses.asdict(spec.timeline),
+        events={k: [list(e) for e in v] for k, v in dataclasses.asdict(spec.events).items()},
+        posture={"tcp_offset_m": list(spec.tcp_offset_m), "tilt_rad": list(spec.tilt_rad)},
+        couplings=dict(spec.nuisance),
+        static_ratio=spec.static_ratio,
     )
     if facts["jammed"]:
         off = math.hypot(*spec.misalign_mm)

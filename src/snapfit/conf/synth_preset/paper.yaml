@@ -6,7 +6,7 @@ speeds_mm_s: [20.0, 100.0]
 n_trials: 500
 workers: 2
 shard_size: 20
-annotation_jitter_ms: 0.0
+annotation_jitter_ms: 10.0   # manual labels read off a 100 Hz plot: about +-1 sample (assumed sd)
 hard_negative_frac: 0.1
 misalign_sd_mm: 0.5
 approach_s: [0.6, 1.0]
