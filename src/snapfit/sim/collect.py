@@ -408,7 +408,7 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
             elif seated_k is not None and k - seated_k >= k_delay:
                 stop_k = k  # trajectory stops; the impedance keeps its residual push
             elif s_cmd >= travel and spec.variant == "short_stroke":
-                outcome = "premature_halt" if law.contact else "no_engagement"
+                outcome = "short_stroke"  # decided below: the tool may touch while it settles
                 stop_k = k  # the stroke is over: the arm stays where its target is
             elif t - spec.pre_s > t_motion_max:
                 outcome = "premature_halt" if law.n_passed else "no_engagement"
@@ -437,6 +437,8 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
     n -= n % S.RATIO
     if outcome is None:
         outcome = "no_engagement"
+    elif outcome == "short_stroke":
+        outcome = "premature_halt" if law.contact else "no_engagement"
     facts = {
         "outcome": outcome,
         # passed latches only: a latch that broke before its snap-through is no snap

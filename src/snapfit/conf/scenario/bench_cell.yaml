@@ -4,15 +4,16 @@
 # about that cell unless a source is named; none was tuned to a table.
 name: bench_cell
 timeline:                       # uniform [lo, hi] per trial
-  pre_s: [0.2, 0.8]             # rest before the motion starts
+  pre_s: [0.2, 0.5]             # rest before the motion starts
   stop_delay_s: [0.05, 0.40]    # reaction before the stop: a script's check (~50 ms) to an
                                 # operator's (simple reaction time ~0.2-0.3 s, Welford 1980)
-  dwell_s: [0.3, 1.2]           # held pressed after the stop
+  dwell_s: [0.5, 2.5]           # held pressed after the stop (a check, or the other arm
+                                # working on the held part: seconds in the paper's bimanual task)
   release_s: [0.02, 0.06]       # grip force relaxes as the fingers open
-  retract_pause_s: [0.1, 0.4]
+  retract_pause_s: [0.1, 0.3]
   retract_mm: [15.0, 40.0]
   retract_speed_mm_s: [30.0, 100.0]
-  post_s: [0.2, 0.6]
+  post_s: [0.2, 0.5]
 contact_tap: true               # the impact at first touch (SnapLaw: derived from mass/stiffness)
 drive_nuisance: true            # motor/gear ripple + controller chatter (robot YAML `drive:`)
 posture:
