@@ -40,9 +40,17 @@ def test_fr3_snap_transient_is_several_times_the_noise(measured):
         assert min(measured["fr3", part][0]) > 5.0, part
 
 
-def test_heal_transient_ratio_clearly_smaller(measured):
-    fr3 = np.median([r for p in COMPARE for r in measured["fr3", p][0]])
-    heal = np.median([r for p in COMPARE for r in measured["heal", p][0]])
+def test_heal_transient_clearly_smaller(measured):
+    """The Heal's velocity transient (rad/s) is clearly weaker than the FR3's.
+
+    Compared as peaks, not as peak / rest noise: calibrated to the real logs
+    (``test_calibration.py``), the Heal's rest velocity is 9e-5 rad/s and mostly exactly 0
+    (deadband) against the FR3's 8.7e-4, so a rest-noise ratio favours the Heal ~10x; the
+    real Heal's noise grows ~11x in motion, which the simulation does not model yet (the
+    xfails in ``test_calibration.py``).
+    """
+    fr3 = np.median([r for p in COMPARE for r in measured["fr3", p][1]])
+    heal = np.median([r for p in COMPARE for r in measured["heal", p][1]])
     assert heal < 0.6 * fr3, (heal, fr3)
 
 

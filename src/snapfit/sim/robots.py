@@ -101,6 +101,15 @@ def load_robot(name: str) -> RobotSpec:
     return robot_from_dict(load_catalog_entry("robot", name, ROBOTS))
 
 
+def _sensor_value(v):
+    """A sensor-model constant from YAML: a flag, a number, or one number per joint."""
+    if isinstance(v, bool):
+        return v
+    if isinstance(v, (list, tuple)):
+        return tuple(float(x) for x in v)
+    return float(v)
+
+
 def robot_from_dict(c: dict[str, Any]) -> RobotSpec:
     if "dh" in c:
         pos, quat, axes = _from_dh(c["dh"])
@@ -131,8 +140,8 @@ def robot_from_dict(c: dict[str, Any]) -> RobotSpec:
         gripper={k: float(v) for k, v in c["gripper"].items()},
         collision_force_N=float(c["collision_force_N"]),
         collect_stiffness=[float(x) for x in c["collect_stiffness"]],
-        encoder={k: float(v) for k, v in c["encoder"].items()},
-        torque_sensor={k: float(v) for k, v in c["torque_sensor"].items()},
+        encoder={k: _sensor_value(v) for k, v in c["encoder"].items()},
+        torque_sensor={k: _sensor_value(v) for k, v in c["torque_sensor"].items()},
         raw=c,
     )
 

@@ -71,6 +71,13 @@ class JointEncoder:
     resolution_rad: encoder quantisation step; noise_rad: position noise (sd);
     vel_cutoff_hz: the controller's velocity filter (first order); vel_noise_rad_s: sd of
     the velocity estimate's noise; latency_ms: transport delay to the logger.
+
+    Optional effects of the reported reading (defaults keep the plain model above):
+    quantise_reading: apply ``resolution_rad`` to the logged 100 Hz reading (a robot that
+    reports integer encoder counts, which the logger passes on unfiltered) instead of
+    before the anti-alias filter; vel_deadband_rad_s: |velocity| below it reads exactly 0
+    (a drive whose velocity estimate rests at 0, like the Heal's); vel_resolution_rad_s:
+    step of the reported velocity (counts/s times the count size).
     """
 
     resolution_rad: float
@@ -78,14 +85,25 @@ class JointEncoder:
     vel_cutoff_hz: float
     vel_noise_rad_s: float
     latency_ms: float = 1.0
+    quantise_reading: bool = False
+    vel_deadband_rad_s: float = 0.0
+    vel_resolution_rad_s: float = 0.0
 
     def process(self, q: np.ndarray, qd: np.ndarray, rng: np.random.Generator, aa=None):
         lat = int(round(self.latency_ms))
         qm = q + rng.normal(0.0, self.noise_rad, q.shape)
-        qm = np.round(qm / self.resolution_rad) * self.resolution_rad
+        if not self.quantise_reading:
+            qm = np.round(qm / self.resolution_rad) * self.resolution_rad
         vm = _lowpass1(qd, self.vel_cutoff_hz) + rng.normal(0.0, self.vel_noise_rad_s, qd.shape)
         aa = aa or decimate
-        return aa(_delay(qm, lat)), aa(_delay(vm, lat))
+        qo, vo = aa(_delay(qm, lat)), aa(_delay(vm, lat))
+        if self.quantise_reading:
+            qo = np.round(qo / self.resolution_rad) * self.resolution_rad
+        if self.vel_deadband_rad_s > 0:
+            vo = np.where(np.abs(vo) < self.vel_deadband_rad_s, 0.0, vo)
+        if self.vel_resolution_rad_s > 0:
+            vo = np.round(vo / self.vel_resolution_rad_s) * self.vel_resolution_rad_s
+        return qo, vo
 
 
 @dataclass(frozen=True)
@@ -94,19 +112,29 @@ class JointTorqueSensor:
     and the joint's viscous loss (the sensor sits after the gearbox).
 
     noise_Nm: sd; bias_Nm: per-trial offset sd; cutoff_hz: sensor/amplifier bandwidth.
+    noise_Nm and bias_Nm may also be per-joint sequences. resolution_Nm (optional, scalar
+    or per joint; 0 = none): step of the reported reading, applied to the logged 100 Hz
+    value (the robot reports quantised torques, the logger passes them on unfiltered).
     """
 
-    noise_Nm: float
-    bias_Nm: float
+    noise_Nm: float | tuple[float, ...]
+    bias_Nm: float | tuple[float, ...]
     cutoff_hz: float
+    resolution_Nm: float | tuple[float, ...] = 0.0
 
     def process(self, tau_motor, qd, armature, damping, rng: np.random.Generator, aa=None):
         qdd = np.gradient(qd, 1.0 / PHYS_HZ, axis=0)
         tau = tau_motor - armature[None, :] * qdd - damping[None, :] * qd
         tau = _lowpass1(tau, self.cutoff_hz)
-        bias = rng.normal(0.0, self.bias_Nm, tau.shape[1])
-        tau = tau + bias[None, :] + rng.normal(0.0, self.noise_Nm, tau.shape)
-        return (aa or decimate)(tau)
+        noise = np.asarray(self.noise_Nm, float)
+        bias = rng.normal(0.0, np.asarray(self.bias_Nm, float), tau.shape[1])
+        tau = tau + bias[None, :] + rng.normal(0.0, noise, tau.shape)
+        out = (aa or decimate)(tau)
+        res = np.asarray(self.resolution_Nm, float)
+        if np.any(res > 0):
+            step = np.where(res > 0, res, 1.0)
+            out = np.where(res > 0, np.round(out / step) * step, out)
+        return out
 
 
 @dataclass(frozen=True)

@@ -43,12 +43,20 @@ gripper:
 collect_stiffness: [2000.0, 2000.0, 2000.0, 30.0, 30.0, 30.0]
 collision_force_N: 30.0  # operator's force guard for delicate parts (assumed; Franka allows 5-100 N)
 # sensor models specific to this robot (see snapfit.sim.sensors)
+# Calibrated to the authors' real logs (GitHub shr-eyas/bimanual_ws, see docs/calibration.md):
+# "rest" = joint_log.csv rows t = 1750016736.5565-1750016739.1743 s (78 rows, ~29.4 Hz, both
+# arms still: max |fr3_vel| 2.9e-3 rad/s, Heal position range <= 4 counts); noise values are
+# 1 kHz sd and pass the 35 Hz anti-alias filter (x0.27) before the 100 Hz log.
 encoder:
-  resolution_rad: 1.9e-6   # 2*pi / 2^21: FR3 absolute encoders are ~21 bit (assumed)
-  noise_rad: 2.0e-6        # assumed
-  vel_cutoff_hz: 120.0     # libfranka dq is lightly filtered; assumed first-order cutoff
-  vel_noise_rad_s: 4.0e-4  # assumed
+  resolution_rad: 1.0e-6   # calibrated: |dq| histogram at rest from bimanual_ws src/ds_control/data/joint_log.csv (6-decimal CSV: 25 % of non-zero steps are 1e-6; a 1.9e-6 lattice gives 7 %) -> step <= 1e-6, upper bound used
+  noise_rad: 9.0e-6        # calibrated: median over joints of fr3_pos std at rest from bimanual_ws src/ds_control/data/joint_log.csv (2.5e-6 rad)
+  vel_cutoff_hz: 120.0     # assumed; consistent: rest fr3_vel is white to 15 Hz (pooled P(5-15 Hz)/P(0.5-5 Hz) 2.38, white 2.15) from bimanual_ws src/ds_control/data/joint_log.csv
+  vel_noise_rad_s: 3.3e-3  # calibrated: median over joints of fr3_vel std at rest from bimanual_ws src/ds_control/data/joint_log.csv (8.7e-4 rad/s)
 torque_sensor:
-  noise_Nm: 0.03           # strain-gauge joint torque sensors, assumed
-  bias_Nm: 0.05            # per-trial offset sd, assumed
-  cutoff_hz: 300.0         # assumed
+  # calibrated: median rest fr3_effort std, joints 1-4 / 5-7, from bimanual_ws src/ds_control/data/joint_log.csv (0.025 / 0.014 N*m, rest rows above + t = 1750016681.8734-1750016682.2098)
+  noise_Nm: [0.09, 0.09, 0.09, 0.09, 0.052, 0.052, 0.052]
+  # calibrated: rms of tau_ext_hat_filtered at rest (dq_d = 0; header.seq 14012, 14271), joints 1-4 / 5-7, from bimanual_ws src/fr3_controllers/dynamic_box_lifting/data_for_ee_force/csv/franka_states_20250812_203440.csv (0.60 / 0.13 N*m; includes the controller's payload-model error: an upper bound)
+  bias_Nm: [0.60, 0.60, 0.60, 0.60, 0.13, 0.13, 0.13]
+  cutoff_hz: 300.0         # assumed (the ~30 Hz logs cannot see it)
+  # calibrated: smallest spacing of fr3_effort levels at rest from bimanual_ws src/ds_control/data/joint_log.csv (0.0238 N*m joints 1-4, 0.0064 N*m joints 5-7)
+  resolution_Nm: [0.0238, 0.0238, 0.0238, 0.0238, 0.0064, 0.0064, 0.0064]

@@ -37,12 +37,22 @@ gripper:
 # data-collection Cartesian impedance [N/m x3, N*m/rad x3]; D = 2 sqrt(K) (paper's alpha=2)
 collect_stiffness: [4000.0, 4000.0, 4000.0, 60.0, 60.0, 60.0]
 collision_force_N: 30.0  # operator's force guard for delicate parts (assumed; Franka allows 5-100 N)
+# Calibrated to the authors' real logs (GitHub shr-eyas/bimanual_ws, see docs/calibration.md):
+# "rest" = joint_log.csv rows t = 1750016736.5565-1750016739.1743 s (78 rows, ~29.4 Hz, both
+# arms still); noise values are 1 kHz sd and pass the 35 Hz anti-alias filter (x0.27). The
+# Heal reports integer encoder counts of 2*pi/2^19 rad, in position and (counts/s) velocity.
 encoder:
-  resolution_rad: 1.5e-5   # 2*pi / 2^18 (assumed lower-resolution encoders)
-  noise_rad: 1.0e-5        # assumed
-  vel_cutoff_hz: 40.0      # heavier velocity filtering in the drive (assumed)
-  vel_noise_rad_s: 1.2e-3  # assumed
-torque_sensor:             # motor-current based torque estimate (assumed)
-  noise_Nm: 0.3
-  bias_Nm: 0.5
-  cutoff_hz: 100.0
+  resolution_rad: 1.1984e-5  # calibrated: heal_pos steps at rest from bimanual_ws src/ds_control/data/joint_log.csv (every step a multiple of 1.198e-5 rad = 2*pi/2^19)
+  quantise_reading: true     # calibrated: heal_pos readings lie on that lattice in bimanual_ws src/ds_control/data/joint_log.csv
+  noise_rad: 2.8e-5          # calibrated: median over joints of heal_pos std at rest from bimanual_ws src/ds_control/data/joint_log.csv (8.4e-6 rad = 0.7 count)
+  vel_cutoff_hz: 40.0        # assumed; consistent: rest heal_vel is white to 15 Hz (pooled P(5-15 Hz)/P(0.5-5 Hz) 1.99) from bimanual_ws src/ds_control/data/joint_log.csv
+  vel_noise_rad_s: 4.4e-4    # calibrated: median heal_vel std at rest (0.91e-4 rad/s) with the deadband below, from bimanual_ws src/ds_control/data/joint_log.csv
+  vel_deadband_rad_s: 1.6e-4 # calibrated: median fraction of heal_vel == 0 at rest from bimanual_ws src/ds_control/data/joint_log.csv (0.83)
+  vel_resolution_rad_s: 1.1984e-5  # calibrated: non-zero heal_vel at rest are integer multiples of 1.198e-5 rad/s in bimanual_ws src/ds_control/data/joint_log.csv
+torque_sensor:             # motor-current based torque estimate
+  # calibrated: heal_effort std at rest from bimanual_ws src/ds_control/data/joint_log.csv is 0.59 level spacings (sd after the logger) on every joint
+  noise_Nm: [0.66, 1.25, 0.99, 0.079, 0.079, 0.079]
+  bias_Nm: 1.15            # calibrated: heal_effort5 (tool roll, ~no gravity load) at rest from bimanual_ws src/ds_control/data/joint_log.csv (1.13 N*m t = 1750016681.87-1750016682.21, 1.17 N*m at the end rest); one joint: order of magnitude
+  cutoff_hz: 100.0         # assumed (the ~30 Hz logs cannot see it)
+  # calibrated: spacing of heal_effort levels at rest from bimanual_ws src/ds_control/data/joint_log.csv (modal |diff| 0.2995, 0.569, 0.449, 0.0359 x3 N*m)
+  resolution_Nm: [0.2995, 0.569, 0.4492, 0.0359, 0.0359, 0.0359]
