@@ -50,7 +50,7 @@ encoder:
   vel_deadband_rad_s: 1.6e-4 # calibrated: median fraction of heal_vel == 0 at rest from bimanual_ws src/ds_control/data/joint_log.csv (0.83)
   vel_resolution_rad_s: 1.1984e-5  # calibrated: non-zero heal_vel at rest are integer multiples of 1.198e-5 rad/s in bimanual_ws src/ds_control/data/joint_log.csv
 torque_sensor:             # motor-current based torque estimate
-  # calibrated: heal_effort std at rest from bimanual_ws src/ds_control/data/joint_log.csv is 0.59 level spacings (sd after the logger) on every joint
+  # calibrated: heal_effort std at rest from bimanual_ws src/ds_control/data/joint_log.csv (0.186 0.336 0.263 0.024 0.026 0.026 N*m): a continuous sd of 0.59 level spacing on every joint once the step^2/12 of the quantiser is removed, i.e. 2.2 x resolution_Nm at 1 kHz
   noise_Nm: [0.66, 1.25, 0.99, 0.079, 0.079, 0.079]
   bias_Nm: 1.15            # calibrated: heal_effort5 (tool roll, ~no gravity load) at rest from bimanual_ws src/ds_control/data/joint_log.csv (1.13 N*m t = 1750016681.87-1750016682.21, 1.17 N*m at the end rest); one joint: order of magnitude
   cutoff_hz: 100.0         # assumed (the ~30 Hz logs cannot see it)
