@@ -166,8 +166,9 @@ def _drive(w: World, d: mujoco.MjData, K: tuple[float, ...], rng) -> tuple[np.nd
     Ripple: a harmonic drive's torque ripple at ``ripple_lobes`` per wave-generator turn
     (the motor turns ``gear_ratio`` times per joint turn), so its frequency follows joint
     speed; its amplitude is ``ripple_frac`` of the transmitted (gravity) torque plus a floor.
-    Chatter: the 1 kHz controller's damping acts on the velocity estimate's noise, so each
-    step adds D_q * noise, D_q = diag(J^T D J) at the start posture (derived).
+    Chatter: the 1 kHz controller's damping acts on its velocity estimate's noise
+    (``chatter_vel_noise_rad_s``), so each step adds D_q * noise, D_q = diag(J^T D J) at the
+    start posture (derived).
     """
     dr = w.robot.raw.get("drive", {})
     nj = w.robot.n_joints
@@ -179,7 +180,7 @@ def _drive(w: World, d: mujoco.MjData, K: tuple[float, ...], rng) -> tuple[np.nd
     J = _jacobian(w, d)
     Dc = np.concatenate([2.0 * np.sqrt(np.asarray(K[:3])), np.zeros(3)])
     Dq = np.einsum("ij,i,ij->j", J, Dc, J)
-    chatter = Dq * float(w.robot.encoder["vel_noise_rad_s"])
+    chatter = Dq * float(dr.get("chatter_vel_noise_rad_s", 0.0))
     return amp, freq, phase, chatter
 
 
@@ -240,6 +241,8 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
     rot0 = d.site_xmat[w.loadcell_site].reshape(3, 3).copy()
     if spec.drive_nuisance:
         r_amp, r_freq, r_phase, chatter = _drive(w, d, K, rng)
+        # the arm at rest has settled against its ripple: count it from the start pose
+        r_zero = r_amp * np.sin(r_freq * d.qpos[:nj] + r_phase)
     insert = spec.role == "insert"
     u = zt if insert else -zt  # insertion direction of the part
     v_nom = spec.speed_mm_s * 1e-3
@@ -366,7 +369,7 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
         ctl.apply()
         if spec.drive_nuisance:
             q = d.qpos[:nj]
-            d.qfrc_applied[:nj] += r_amp * np.sin(r_freq * q + r_phase)
+            d.qfrc_applied[:nj] += r_amp * np.sin(r_freq * q + r_phase) - r_zero
             d.qfrc_applied[:nj] += chatter * rng.standard_normal(nj)
         mujoco.mj_step2(m, d)
         sens[k] = d.sensordata
@@ -493,13 +496,16 @@ def sensorize(log: RawLog, w: World, spec: TrialSpec, sensor_cfg: dict[str, Any]
     struct = w.robot.raw.get("structure")
     R = log.rot if log.rot is not None else np.eye(3)  # the tool keeps its orientation
     if struct is not None and log.jac is not None:
+        struct = dict(struct)
+        link_side = bool(struct.pop("link_side", True))
         mode = S.StructuralMode(**struct)
         _, yd, ydd = mode.response(log.phys[:, TOOL_F])
         acc_true += ydd @ R  # world -> sensor frame (R's columns: sensor axes in world)
         f_meas += w.tool_mass * (ydd @ R)
-        Jp = log.jac[:3]
-        qd += yd @ np.linalg.pinv(Jp).T  # link-side encoders see the deflection rate
-        tau_motor -= mode.m_eff_kg * (ydd @ Jp)  # the joints carry the mode's inertia
+        if link_side:  # sensors after the gear see its deflection; motor-side ones do not
+            Jp = log.jac[:3]
+            qd += yd @ np.linalg.pinv(Jp).T
+            tau_motor -= mode.m_eff_kg * (ydd @ Jp)  # the joints carry the mode's inertia
     # the cell reads the hand's force on the tool; remove the tool's weight (+m g up) with
     # the nominal tool mass and the cell's nominal orientation: both are a little off
     m_err = _draw(nu, "tool_mass_error", 0.0)

@@ -37,15 +37,25 @@ gripper:
 # data-collection Cartesian impedance [N/m x3, N*m/rad x3]; D = 2 sqrt(K) (paper's alpha=2)
 collect_stiffness: [4000.0, 4000.0, 4000.0, 60.0, 60.0, 60.0]
 collision_force_N: 30.0  # operator's force guard for delicate parts (assumed; Franka allows 5-100 N)
+# Calibrated to the authors' real logs (GitHub shr-eyas/bimanual_ws, see docs/calibration.md):
+# "rest" = joint_log.csv rows t = 1750016736.5565-1750016739.1743 s (78 rows, ~29.4 Hz, both
+# arms still); noise values are 1 kHz sd and pass the 35 Hz anti-alias filter (x0.27). The
+# Heal reports integer encoder counts of 2*pi/2^19 rad, in position and (counts/s) velocity.
 encoder:
-  resolution_rad: 1.5e-5   # 2*pi / 2^18 (assumed lower-resolution encoders)
-  noise_rad: 1.0e-5        # assumed
-  vel_cutoff_hz: 40.0      # heavier velocity filtering in the drive (assumed)
-  vel_noise_rad_s: 1.2e-3  # assumed
-torque_sensor:             # motor-current based torque estimate (assumed)
-  noise_Nm: 0.3
-  bias_Nm: 0.5
-  cutoff_hz: 100.0
+  resolution_rad: 1.1984e-5  # calibrated: heal_pos steps at rest from bimanual_ws src/ds_control/data/joint_log.csv (every step a multiple of 1.198e-5 rad = 2*pi/2^19)
+  quantise_reading: true     # calibrated: heal_pos readings lie on that lattice in bimanual_ws src/ds_control/data/joint_log.csv
+  noise_rad: 2.8e-5          # calibrated: median over joints of heal_pos std at rest from bimanual_ws src/ds_control/data/joint_log.csv (8.4e-6 rad = 0.7 count)
+  vel_cutoff_hz: 40.0        # assumed; consistent: rest heal_vel is white to 15 Hz (pooled P(5-15 Hz)/P(0.5-5 Hz) 1.99) from bimanual_ws src/ds_control/data/joint_log.csv
+  vel_noise_rad_s: 4.4e-4    # calibrated: median heal_vel std at rest (0.91e-4 rad/s) with the deadband below, from bimanual_ws src/ds_control/data/joint_log.csv
+  vel_deadband_rad_s: 1.6e-4 # calibrated: median fraction of heal_vel == 0 at rest from bimanual_ws src/ds_control/data/joint_log.csv (0.83)
+  vel_resolution_rad_s: 1.1984e-5  # calibrated: non-zero heal_vel at rest are integer multiples of 1.198e-5 rad/s in bimanual_ws src/ds_control/data/joint_log.csv
+torque_sensor:             # motor-current based torque estimate
+  # calibrated: heal_effort std at rest from bimanual_ws src/ds_control/data/joint_log.csv (0.186 0.336 0.263 0.024 0.026 0.026 N*m): a continuous sd of 0.59 level spacing on every joint once the step^2/12 of the quantiser is removed, i.e. 2.2 x resolution_Nm at 1 kHz
+  noise_Nm: [0.66, 1.25, 0.99, 0.079, 0.079, 0.079]
+  bias_Nm: 1.15            # calibrated: heal_effort5 (tool roll, ~no gravity load) at rest from bimanual_ws src/ds_control/data/joint_log.csv (1.13 N*m t = 1750016681.87-1750016682.21, 1.17 N*m at the end rest); one joint: order of magnitude
+  cutoff_hz: 100.0         # assumed (the ~30 Hz logs cannot see it)
+  # calibrated: spacing of heal_effort levels at rest from bimanual_ws src/ds_control/data/joint_log.csv (modal |diff| 0.2995, 0.569, 0.449, 0.0359 x3 N*m)
+  resolution_Nm: [0.2995, 0.569, 0.4492, 0.0359, 0.0359, 0.0359]
 # motor/gear ripple (snapfit.sim.collect._drive): harmonic drives ripple at two lobes per
 # wave-generator turn (Tuttle & Seering 1996: kinematic error at twice the input frequency),
 # the input turning gear_ratio times per joint turn; amplitude a fraction of the transmitted
@@ -55,6 +65,9 @@ drive:
   ripple_lobes: 2
   ripple_frac: 0.01
   ripple_floor_Nm: 0.02
+  # noise of the controller's own 1 kHz velocity estimate (before the logger's filtering);
+  # assumed, bounded by the real rest position std (test_calibration passes with drive on)
+  chatter_vel_noise_rad_s: 1.0e-4
 # the first elastic mode at the tool (snapfit.sim.sensors.StructuralMode): joint stiffness
 # of a size-20 harmonic drive (datasheet order: K3 ~ 1.3e4 N*m/rad), over an assumed lever and
 # effective mass at the tool: f = sqrt(k / L^2 / m) / 2 pi
@@ -63,3 +76,5 @@ structure:
   lever_m: 0.55
   m_eff_kg: 4.0
   zeta: 0.05              # assumed (bolted aluminium links with gear damping: 0.02-0.1)
+  link_side: false        # motor-side encoders and current-based torque (no joint torque
+                          # sensors): the gear's elastic deflection is invisible to them (assumed)
