@@ -95,10 +95,13 @@ def test_plots_written(tmp_path):
 
 
 def test_annotation_jitter_shifts_labels_like_manual(tmp_path):
-    out = synthesize({**SMALL, "n_trials": 2, "annotation_jitter_ms": 20.0}, tmp_path / "j")
+    out = synthesize({**SMALL, "n_trials": 4, "annotation_jitter_ms": 20.0}, tmp_path / "j")
     ds = open_dataset(out)
+    snapped = 0
     for tid in ds.trials.trial_id:
         m = ds.meta(int(tid))
         exact = m.extra["sim_snap_times"]
-        assert len(m.snap_times) == len(exact) > 0
+        assert len(m.snap_times) == len(exact)  # trials without a snap have no label to move
+        snapped += len(exact) > 0
         assert all(0 < abs(a - b) < 0.1 for a, b in zip(m.snap_times, exact, strict=True))
+    assert snapped
