@@ -20,6 +20,7 @@ SMALL = {
     "snapnet_no_cnn": {"d_c": 8, "d_h": 8, "d_att": 8, "head": 16},
     "rrnn": {"width": 16, "layers": 2, "head": 16},
     "svm": {},
+    "threshold": {},
 }
 T = 24
 PROTO = Protocol(window=T, pre_s=0.02, transient_s=0.12, pos_stride=2, neg_per_trial=20)

@@ -25,6 +25,7 @@ def test_registry_has_every_paper_model() -> None:
         "snapnet_no_cnn",
         "svm",
         "rrnn",
+        "threshold",
     }
     assert set(SMALL) == set(ALL)
 

@@ -23,6 +23,7 @@ from snapfit.models.rrnn import RRNN
 from snapfit.models.snapnet import SnapNet, SnapNetNoAttention, SnapNetNoCNN, SnapNetNoGRU
 from snapfit.models.streaming import StepResult, StreamingDetector
 from snapfit.models.svm import SVMDetector
+from snapfit.models.threshold import ThresholdDetector
 
 REGISTRY: dict[str, type[Detector]] = {}
 
@@ -32,7 +33,8 @@ def register(cls: type[Detector]) -> type[Detector]:
     return cls
 
 
-for _cls in (CNN1D, SnapNet, SnapNetNoAttention, SnapNetNoGRU, SnapNetNoCNN, SVMDetector, RRNN):
+_ZOO = (CNN1D, SnapNet, SnapNetNoAttention, SnapNetNoGRU, SnapNetNoCNN, SVMDetector, RRNN)
+for _cls in (*_ZOO, ThresholdDetector):
     register(_cls)
 
 
