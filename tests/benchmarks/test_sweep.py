@@ -72,3 +72,42 @@ def test_unknown_table_in_a_preset_is_one_line(snapfit, tmp_path: Path):
     )
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert r.stderr.strip().startswith("snapfit: unknown tables ['nope']; known: ablation")
+
+
+def test_seeds_sweep_gives_mean_ci_tables_and_per_seed_csv(snapfit, tmp_path, mixed_dataset):
+    sweep = tmp_path / "sweep"
+    r = snapfit(
+        "bench",
+        "-m",
+        "table=methods",
+        "model=threshold,svm",  # the two fast rows of Table IV
+        "seeds=2",
+        "preset=tiny",
+        f"dataset={mixed_dataset}",
+        f"hydra.sweep.dir={sweep}",
+        cwd=tmp_path,
+    )
+    assert r.returncode == 0, r.stderr[-2000:]
+    results = pd.read_csv(sweep / "tables" / "results.csv")
+    assert len(results) == 4 and (results["status"] == "ok").all()
+    assert sorted(zip(results["model"], results["seed"], strict=True)) == [
+        ("svm", 0),
+        ("svm", 1),
+        ("threshold", 0),
+        ("threshold", 1),
+    ]
+    per_seed = pd.read_csv(sweep / "tables" / "methods.csv")
+    for model in ("threshold", "svm"):
+        rows = per_seed[per_seed["key"] == model]
+        assert sorted(rows["seed"]) == [0, 1] and rows["f1"].between(0, 1).all()
+    # each seed trained on its own draw of training windows, evaluated on the same test
+    rec = [json.loads(p.read_text()) for p in sorted(sweep.glob("*/result.json"))]
+    assert {x["config"]["train"]["seed"] for x in rec} == {0, 1}
+    tests = {x["metrics"]["counts"]["test"]["windows"] for x in rec}
+    assert len(tests) == 1
+    md = (sweep / "tables" / "methods.md").read_text()
+    for label in ("floor: one threshold (ours)", "SVM (Doltsinis et al.)"):
+        line = next(x for x in md.splitlines() if x.startswith(f"| {label} |"))
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        assert " ± " in cells[-5], line  # F1 (then the paper's, seeds, status, job)
+        assert cells[-3] == "2", line  # seeds

@@ -15,10 +15,21 @@ from typing import Any
 import yaml
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import HydraException
+from omegaconf import OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
 from snapfit.benchmarks import plots
+from snapfit.benchmarks.ranking import modality_tau
 from snapfit.benchmarks.records import GROUPS, PLAN_NAME, read_records
-from snapfit.benchmarks.tables import SPECS, Record, build, has_rows, results_table, to_markdown
+from snapfit.benchmarks.tables import (
+    SPECS,
+    Record,
+    build,
+    has_rows,
+    results_table,
+    summary,
+    to_markdown,
+)
 from snapfit.dataset.atomic import write_bytes_atomic
 from snapfit.errors import SnapfitError
 
@@ -29,13 +40,16 @@ def planned_jobs(sweep_dir: Path) -> list[Record]:
     try:
         conf = yaml.safe_load(path.read_text())
         hydra = conf["hydra"]
-        params = (hydra.get("sweeper") or {}).get("params") or {}
+        # the params may interpolate the task config (the seed axis: range(0,${seeds}))
+        params = OmegaConf.to_container(
+            OmegaConf.load(path).hydra.sweeper.get("params") or {}, resolve=True
+        )
         args = [f"{k}={v}" for k, v in params.items()] + list(hydra["overrides"]["task"])
         parsed = OverridesParser.create().parse_overrides(args)
         from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 
         jobs = BasicSweeper.split_arguments(parsed, None)[0]
-    except (OSError, KeyError, TypeError, yaml.YAMLError, HydraException):
+    except (OSError, KeyError, TypeError, yaml.YAMLError, HydraException, OmegaConfBaseException):
         return []  # not a basic-sweeper multirun we can expand: show what is there
     base = {g: hydra.get("runtime", {}).get("choices", {}).get(g) for g in GROUPS}
     out = []
@@ -109,22 +123,26 @@ def aggregate(root: str | Path, *, quiet: bool = False) -> dict[str, Any]:
     for spec in SPECS:
         if not has_rows(spec, records):
             continue
-        df = build(spec, records)
+        df = build(spec, records)  # one row per job (per seed): the csv
+        folded = summary(spec, df)  # seeds folded, mean +- CI: the Markdown and plots
         note = spec.paper.get("claim")
-        md = to_markdown(df, spec.title, f"Paper: {note}" if note else None)
+        footer = spec.footer(folded) if spec.footer else None
+        md = to_markdown(folded, spec.title, f"Paper: {note}" if note else None, footer)
+        if spec.name == "sensor_modalities":
+            written["kendall_tau"] = modality_tau(folded)
         _write(tables_dir / f"{spec.name}.csv", df.to_csv(index=False))
         _write(tables_dir / f"{spec.name}.md", md)
         index += [md, ""]
         written["tables"].append(spec.name)
         png = None
         if spec.kind == "window":
-            png = plots.bars(spec, df, plots_dir / f"{spec.name}_f1.png")
+            png = plots.bars(spec, folded, plots_dir / f"{spec.name}_f1.png")
             if spec.event_columns:
                 ev_png = plots_dir / f"{spec.name}_event_recall.png"
-                ev = plots.bars(spec, df, ev_png, "event recall")
+                ev = plots.bars(spec, folded, ev_png, "event recall")
                 written["plots"] += [ev.name] if ev else []
         elif spec.kind == "curve":
-            png = plots.learning_curve(spec, df, plots_dir / f"{spec.name}.png")
+            png = plots.learning_curve(spec, folded, plots_dir / f"{spec.name}.png")
         if png is not None:
             written["plots"].append(png.name)
     missing = tables_not_started(root)
@@ -140,6 +158,9 @@ def aggregate(root: str | Path, *, quiet: bool = False) -> dict[str, Any]:
         print(f"  plots:  {', '.join(written['plots']) or '-'}", flush=True)
         if missing:
             print(f"  not started: {', '.join(missing)}", flush=True)
+        if written.get("kendall_tau"):
+            tau, p, n = written["kendall_tau"]
+            print(f"  Table III ranking vs the paper's: Kendall tau {tau:.2f} (p {p:.2f}, n {n})")
     return written
 
 

@@ -49,8 +49,18 @@ def bars(spec: TableSpec, df: pd.DataFrame, path: Path, metric: str = "f1") -> P
     paper = np.array([_num(v) for v in df[paper_col]]) if paper_col in df else None
     x = np.arange(len(labels))
     width = 0.4 if paper is not None else 0.7
+    # the 95 % CI over training seeds, where the table has one (seeds >= 2)
+    ci = np.array([_num(v) for v in df[f"{metric} ±"]]) if f"{metric} ±" in df else None
+    yerr = None if ci is None or not np.isfinite(ci).any() else np.nan_to_num(ci)
     fig, ax = plt.subplots(figsize=(max(5.0, 0.9 * len(labels) + 2), 3.6))
-    ax.bar(x - (width / 2 if paper is not None else 0), np.nan_to_num(ours), width, label="ours")
+    ax.bar(
+        x - (width / 2 if paper is not None else 0),
+        np.nan_to_num(ours),
+        width,
+        yerr=yerr,
+        capsize=3,
+        label="ours" if yerr is None else "ours (mean, 95% CI over seeds)",
+    )
     if paper is not None:
         ax.bar(x + width / 2, np.nan_to_num(paper), width, label="paper", fill=False, hatch="//")
     for xi, v, st in zip(x, ours, df["status"], strict=True):
@@ -81,8 +91,10 @@ def learning_curve(spec: TableSpec, df: pd.DataFrame, path: Path) -> Path | None
     mean = df["mean_f1"].to_numpy(float)
     std = df["std_f1"].to_numpy(float)
     folds = int(df["folds"].max())
+    seeds = int(df["seeds"].max()) if "seeds" in df else 1
+    runs = f"{folds} folds" if seeds == 1 else f"{folds} runs ({seeds} seeds x folds)"
     fig, ax = plt.subplots(figsize=(5.5, 3.4))
-    ax.plot(epoch, mean, label=f"ours: mean over {folds} folds")
+    ax.plot(epoch, mean, label=f"ours: mean over {runs}")
     ax.fill_between(epoch, mean - std, mean + std, alpha=0.25, label="+- std")
     by = spec.paper.get("converges_by_epoch")
     if by and by <= epoch.max() * 1.5:

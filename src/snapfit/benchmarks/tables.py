@@ -6,7 +6,9 @@ name by ``table=<name>``, or untagged jobs whose group choices match
 are its columns. The published numbers come from ``snapfit/data/paper_tables.yaml``.
 
 Every job of a sweep is one row of ``results``; a failed or interrupted job is a
-row with its status and error, never a missing row.
+row with its status and error, never a missing row. ``build`` gives one row per job,
+so per training seed (the csv); ``summary`` folds the seeds of each cell into one row,
+mean +- 95 % CI (the Markdown and the plots, see :mod:`snapfit.benchmarks.seeds`).
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ from typing import Any
 
 import pandas as pd
 import yaml
+
+from snapfit.benchmarks.seeds import mean_ci, seed_of, without_seed
 
 Record = dict[str, Any]
 WINDOW_METRICS = ("accuracy", "precision", "recall", "f1")
@@ -47,6 +51,8 @@ class TableSpec:
     event_columns: tuple[str, ...] = ()
     robot: str | None = None  # "parts" tables: count only this robot's test trials
     labels: dict[str, str] = field(default_factory=dict)  # row names the paper lacks
+    # a line printed under the Markdown table, from its summary (None: nothing)
+    footer: Callable[[pd.DataFrame], str | None] | None = None
 
     @property
     def paper(self) -> dict[str, Any]:
@@ -62,13 +68,44 @@ class TableSpec:
         return self.kind != "window" or self.row_of(rec) in rows
 
 
+#: the one-number floor model (snapfit/models/threshold.py), a row of Tables III and IV
+FLOOR = "threshold"
+
+
+def _modality_row(rec: Record) -> str:
+    """Table III's row: the modality for the 1D-CNN, ``<model>/<modality>`` otherwise."""
+    model, modality = choice(rec, "model"), str(choice(rec, "modality"))
+    return modality if model in (None, "cnn1d") else f"{model}/{modality}"
+
+
+def _with_floor_rows() -> tuple[tuple[str, ...], dict[str, str]]:
+    """Table III's rows in the paper's order, each modality followed by its floor row."""
+    rows: list[str] = []
+    labels: dict[str, str] = {}
+    for key, paper in paper_tables()["sensor_modalities"]["rows"].items():
+        rows += [key, f"{FLOOR}/{key}"]
+        labels[f"{FLOOR}/{key}"] = f"floor: one threshold, {paper.get('label', key)}"
+    return tuple(rows), labels
+
+
+def _kendall_footer(df: pd.DataFrame) -> str | None:
+    from snapfit.benchmarks.ranking import kendall_footer
+
+    return kendall_footer(df)
+
+
+_MODALITY_ROWS, _FLOOR_LABELS = _with_floor_rows()
+
 SPECS: tuple[TableSpec, ...] = (
     TableSpec(
         "sensor_modalities",
-        "Table III - sensor modalities, common 1D-CNN, segmented windows",
+        "Table III - sensor modalities, common 1D-CNN (and the threshold floor), segmented",
         "window",
-        row_of=lambda r: str(choice(r, "modality")),
-        fixed={"model": "cnn1d", "protocol": "segmented", "split": "random"},
+        row_of=_modality_row,
+        fixed={"protocol": "segmented", "split": "random"},
+        rows=_MODALITY_ROWS,
+        labels=_FLOOR_LABELS,
+        footer=_kendall_footer,
     ),
     TableSpec(
         "methods",
@@ -76,6 +113,8 @@ SPECS: tuple[TableSpec, ...] = (
         "window",
         columns=("tp", "tn", "accuracy", "recall", "precision", "f1"),
         fixed={"modality": "joint_velocity", "protocol": "segmented", "split": "random"},
+        rows=(FLOOR, "svm", "rrnn", "snapnet"),
+        labels={FLOOR: "floor: one threshold (ours)"},
     ),
     TableSpec(
         "ablation",
@@ -178,8 +217,12 @@ def results_table(records: list[Record]) -> pd.DataFrame:
                 "modality": choice(rec, "modality"),
                 "protocol": choice(rec, "protocol"),
                 "split": choice(rec, "split"),
+                "seed": seed_of(rec),
                 **{m: metric(rec, m) for m in (*WINDOW_METRICS, "auroc", "auprc", "threshold")},
                 **{m: metric(rec, m) for m in ("tp", "tn", "fp", "fn")},
+                # epochs run and the epoch kept: a run that ran its cap did not early-stop
+                "epochs": metric(rec, "epochs", "timing"),
+                "best_epoch": metric(rec, "best_epoch", "timing"),
                 "wall_s": _round((rec.get("timing") or {}).get("wall_s"), 1),
                 "cpu_s": _round((rec.get("timing") or {}).get("cpu_s"), 1),
                 "overrides": overrides(rec),
@@ -207,10 +250,19 @@ def window_table(spec: TableSpec, records: list[Record]) -> pd.DataFrame:
                 row[f"{col} (paper)"] = paper.get(col)
             for col in spec.event_columns:
                 row[f"event {col}"] = metric(rec, col, "event") if rec else None
+            row.update(_seed_columns(rec))
             row["status"] = status_note(rec) if rec else "not run"
             row["job"] = job_name(rec) if rec else ""
             rows.append(row)
     return pd.DataFrame(rows, dtype=object)  # object: counts stay ints, gaps stay None
+
+
+def _seed_columns(rec: Record | None) -> dict[str, Any]:
+    """A job's training seed and its cell (its overrides minus the seed): the rows of
+    one cell differ only in the seed, and ``summary`` folds them into one."""
+    if rec is None:
+        return {"seed": None, "cell": ""}
+    return {"seed": seed_of(rec), "cell": without_seed(overrides(rec).split())}
 
 
 def part_counts(rec: Record, robot: str | None = None) -> dict[str, tuple[int, int]]:
@@ -256,6 +308,8 @@ def parts_table(spec: TableSpec, records: list[Record]) -> pd.DataFrame:
                     "key": part,
                     "detection rate": rate(d, n),
                     "detection rate (paper)": rate(paper.get("detected"), paper.get("trials")),
+                    "recall": d / n if n else None,
+                    **_seed_columns(rec),
                     "status": "",  # the job's status is on its overall row
                     "job": job_name(rec),
                 }
@@ -277,6 +331,8 @@ def parts_table(spec: TableSpec, records: list[Record]) -> pd.DataFrame:
                     "detection rate (paper)": f"{100 * paper_overall:.1f}%"
                     if paper_overall and (key == "overall_paper" or len(overall) == 1)
                     else "-",
+                    "recall": total_d / total_n if total_n else None,
+                    **_seed_columns(rec),
                     "status": status_note(rec) if key == "overall" else "",
                     "job": job_name(rec),
                 }
@@ -296,14 +352,19 @@ def curve_of(rec: Record) -> list[float]:
 
 def curve_table(spec: TableSpec, records: list[Record]) -> pd.DataFrame:
     """Mean and std of test F1 per epoch over the folds (epochs a fold did not reach,
-    e.g. after early stopping, are left out of that epoch's mean)."""
-    curves = [curve_of(r) for r in records if spec.accepts(r) and r.get("status") == "ok"]
-    curves = [c for c in curves if c]
-    if not curves:
+    e.g. after early stopping, are left out of that epoch's mean). With several
+    training seeds: each seed's mean over its folds (``f1 seed <s>``), and the 95 %
+    CI over those seed means (``mean_f1 ±``); ``folds`` counts every run."""
+    runs = [
+        (seed_of(r), curve_of(r))
+        for r in records
+        if spec.accepts(r) and r.get("status") == "ok" and curve_of(r)
+    ]
+    if not runs:
         return pd.DataFrame(columns=["epoch", "mean_f1", "std_f1", "folds"])
-    n = max(len(c) for c in curves)
-    df = pd.DataFrame([c + [math.nan] * (n - len(c)) for c in curves]).T  # epochs x folds
-    return pd.DataFrame(
+    n = max(len(c) for _, c in runs)
+    df = pd.DataFrame([c + [math.nan] * (n - len(c)) for _, c in runs]).T  # epochs x runs
+    out = pd.DataFrame(
         {
             "epoch": range(1, len(df) + 1),
             "mean_f1": df.mean(axis=1, skipna=True),
@@ -311,9 +372,21 @@ def curve_table(spec: TableSpec, records: list[Record]) -> pd.DataFrame:
             "folds": df.notna().sum(axis=1),
         }
     )
+    seeds = sorted({s for s, _ in runs}, key=lambda s: (s is None, s or 0))
+    if len(seeds) > 1:
+        by_seed = {
+            s: df[[i for i, (si, _) in enumerate(runs) if si == s]].mean(axis=1) for s in seeds
+        }
+        for s, col in by_seed.items():
+            out[f"f1 seed {s}"] = col
+        ci = [mean_ci([by_seed[s].iloc[e] for s in seeds])[1] for e in range(len(df))]
+        out.insert(2, "mean_f1 ±", ci)
+        out["seeds"] = len(seeds)
+    return out
 
 
 def build(spec: TableSpec, records: list[Record]) -> pd.DataFrame:
+    """One row per job (so per training seed): the csv."""
     if spec.kind == "window":
         return window_table(spec, records)
     if spec.kind == "parts":
@@ -321,20 +394,104 @@ def build(spec: TableSpec, records: list[Record]) -> pd.DataFrame:
     return curve_table(spec, records)
 
 
+# -- seeds folded: one row per cell, mean +- 95 % CI ---------------------------------------
+def _cells(df: pd.DataFrame) -> Iterable[tuple[str, pd.DataFrame]]:
+    """Groups of rows that differ only in the training seed, in first-seen order."""
+    for (key, _), g in df.groupby(["key", "cell"], sort=False, dropna=False):
+        yield str(key), g
+
+
+def _ok(g: pd.DataFrame) -> pd.DataFrame:
+    return g[g["status"].astype(str).str.startswith("ok")]
+
+
+def _joined(values: Iterable[Any]) -> str:
+    return "; ".join(dict.fromkeys(str(v) for v in values if v not in (None, "")))
+
+
+def window_summary(spec: TableSpec, df: pd.DataFrame) -> pd.DataFrame:
+    """A window table with its seeds folded: each column the mean over the cell's
+    finished seeds and ``<column> ±`` the CI half-width (one seed: the value, NaN)."""
+    ours = [*spec.columns, *(f"event {c}" for c in spec.event_columns)]
+    rows = []
+    for key, g in _cells(df):
+        ok = _ok(g)
+        row: dict[str, Any] = {"row": g["row"].iloc[0], "key": key}
+        for col in ours:
+            if len(ok) == 1:  # the value itself: counts stay integers
+                mean, half = ok[col].iloc[0], math.nan
+            else:
+                mean, half, n = mean_ci(ok[col].tolist())
+                mean = mean if n else None
+            row[col], row[f"{col} ±"] = mean, half
+            if f"{col} (paper)" in g:
+                row[f"{col} (paper)"] = g[f"{col} (paper)"].iloc[0]
+        row["seeds"] = len(ok)
+        row["status"] = _joined(g["status"])
+        row["job"] = " ".join(str(j) for j in g["job"] if j)
+        rows.append(row)
+    return pd.DataFrame(rows, dtype=object)
+
+
+def parts_summary(df: pd.DataFrame) -> pd.DataFrame:
+    """Per-part rates with seeds folded: one seed keeps "14/15 (93.3%)"; several give the
+    mean rate +- CI and each seed's count."""
+    rows = []
+    for _, g in _cells(df):
+        row = g.iloc[0][["part", "key", "detection rate", "detection rate (paper)"]].to_dict()
+        if len(g) > 1:
+            mean, half, n = mean_ci(g["recall"].tolist())
+            per_seed = ", ".join(str(v).split(" ")[0] for v in g["detection rate"])
+            ci = f" ± {100 * half:.1f}" if n > 1 else ""
+            row["detection rate"] = f"{100 * mean:.1f}%{ci} ({per_seed})" if n else "-"
+        row["seeds"] = len(g)
+        row["status"] = _joined(g["status"])
+        row["job"] = " ".join(dict.fromkeys(str(j) for j in g["job"] if j))
+        rows.append(row)
+    return pd.DataFrame(rows, dtype=object)
+
+
+def summary(spec: TableSpec, df: pd.DataFrame) -> pd.DataFrame:
+    """``build``'s table with each cell's seeds folded into one row: the Markdown."""
+    if df.empty:
+        return df
+    if spec.kind == "window":
+        return window_summary(spec, df)
+    if spec.kind == "parts":
+        return parts_summary(df)
+    return df.drop(columns=[c for c in df.columns if str(c).startswith("f1 seed ")])
+
+
 def has_rows(spec: TableSpec, records: Iterable[Record]) -> bool:
     return any(spec.accepts(r) for r in records)
 
 
 # -- rendering ------------------------------------------------------------------------------
-def to_markdown(df: pd.DataFrame, title: str | None = None, note: str | None = None) -> str:
-    cols = [c for c in df.columns if c != "key"]
+def fmt_ci(value: Any, half: Any) -> str:
+    """``0.9012 ± 0.0150``, or the value alone when there is no interval."""
+    try:
+        ok = half is not None and math.isfinite(float(half))
+    except (TypeError, ValueError):
+        ok = False
+    return f"{fmt(value)} ± {fmt(float(half))}" if ok else fmt(value)
+
+
+def to_markdown(
+    df: pd.DataFrame, title: str | None = None, note: str | None = None, footer: str | None = None
+) -> str:
+    """A Markdown table; a ``<column> ±`` column is shown inside ``<column>``'s cells."""
+    hidden = {"key", "cell"}
+    cols = [c for c in df.columns if c not in hidden and not str(c).endswith(" ±")]
     df = df.astype(object)  # row-wise iteration must not turn integer columns into floats
     lines = [f"### {title}", ""] if title else []
     if note:
         lines += [note, ""]
-    lines.append("| " + " | ".join(cols) + " |")
+    lines.append("| " + " | ".join(map(str, cols)) + " |")
     lines.append("|" + "|".join("---" for _ in cols) + "|")
     for _, row in df.iterrows():
-        cells = [fmt(row[c]).replace("|", "\\|").replace("\n", " ") for c in cols]
+        cells = [fmt_ci(row[c], row.get(f"{c} ±")) for c in cols]
+        cells = [c.replace("|", "\\|").replace("\n", " ") for c in cells]
         lines.append("| " + " | ".join(cells) + " |")
+    if footer:
+        lines += ["", footer]
     return "\n".join(lines) + "\n"

@@ -25,12 +25,16 @@ dataset: null
 robots: [fr3]
 # where `snapfit bench preset=...` (no -m) puts one sweep per table, tables/ and plots/
 out: multirun/bench/${now:%Y-%m-%d_%H-%M-%S}
+# training seeds per cell: every sweep gets a train.seed axis 0..seeds-1 (the dataset and
+# its split stay fixed), and the tables show mean +- 95% CI over seeds (one seed: the value)
+seeds: 1
 # "module:function" called as fn(job_config, out_dir) -> metrics dict in every job
 runner: snapfit.models.train:run
 
 # handed to the runner over the defaults of conf/train.yaml's `train:` and `event:`
 # nodes (so a bench job trains what `snapfit train` would); the preset sets the scale
 train:
+  seed: 0           # swept by `seeds` (hydra.sweeper.params below)
   epochs: ${bench.epochs}
   patience: ${bench.patience}
   threads: ${bench.threads_per_job}
@@ -41,6 +45,11 @@ event: {}
 hydra:
   sweep:
     dir: multirun/bench/${now:%Y-%m-%d_%H-%M-%S}
+  sweeper:
+    params:
+      # a sweep axis like any other; a table's params add theirs beside it, and a
+      # command-line train.seed=... replaces it
+      train.seed: range(0,${seeds})
   callbacks:
     aggregate:
       _target_: snapfit.benchmarks.callback.AggregateCallback

@@ -249,6 +249,7 @@ class TorchDetector(Detector):
         gen = np.random.default_rng([cfg.seed, 1])
         y_all = torch.from_numpy(train.labels.astype(np.float32))
         best: tuple = ((-1.0, 0.0), None, 0)  # ((val F1, -val loss), state, epoch)
+        f1_best, f1_epoch = -1.0, 0  # the best validation F1 so far and its epoch
         history: list[dict] = []
         bar = tqdm(range(cfg.epochs), desc=f"train {self.name}", disable=not cfg.progress)
         for epoch in bar:
@@ -283,12 +284,17 @@ class TorchDetector(Detector):
                 rec["test_f1"] = window_metrics(test.labels, p_test, tau)["f1"]
             history.append(rec)
             bar.set_postfix(loss=f"{rec['train_loss']:.4f}", val_f1=f"{f1_val:.3f}")
-            # early stopping on validation F1; a tie (F1 often saturates on a small
+            # the kept state: the best validation F1; a tie (F1 often saturates on a small
             # validation split) goes to the lower validation focal loss
             score = (f1_val, -val_loss)
             if score > best[0]:
                 best = (score, copy.deepcopy(self.module.state_dict()), epoch)
-            elif epoch - best[2] >= cfg.patience:
+            # early stopping: `patience` epochs without a better validation F1. Not the
+            # loss tie-break: once F1 saturates the loss keeps falling for many epochs,
+            # and a run would then only stop at its epoch cap
+            if f1_val > f1_best:
+                f1_best, f1_epoch = f1_val, epoch
+            elif epoch - f1_epoch >= cfg.patience:
                 break
         if best[1] is not None:
             self.module.load_state_dict(best[1])

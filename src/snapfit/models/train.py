@@ -59,7 +59,10 @@ def prepare(cfg: Any) -> dict[str, Any]:
     sets = {}
     for k, v in ids.items():
         cap = tcfg.max_windows if k == "train" else None
-        sets[k] = build_windows(ds, ds.trials.loc[v], channels, proto, tcfg.seed, cap)
+        # the training seed draws the training windows only: validation and test windows
+        # stay the same across seeds, so a multi-seed table compares like with like
+        seed = tcfg.seed if k == "train" else 0
+        sets[k] = build_windows(ds, ds.trials.loc[v], channels, proto, seed, cap)
     return {
         "dataset": ds,
         "modality": modality,

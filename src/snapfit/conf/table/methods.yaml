@@ -1,5 +1,6 @@
 # @package _global_
-# Table IV: SnapNet against the SVM and R-RNN baselines on joint velocity, 80/10/10.
+# Table IV: SnapNet against the SVM and R-RNN baselines on joint velocity, 80/10/10,
+# and the one-number floor (model=threshold) every learned model must clear.
 #   snapfit bench -m table=methods
 defaults:
   - override /modality: joint_velocity
@@ -8,4 +9,4 @@ defaults:
 hydra:
   sweeper:
     params:
-      model: svm,rrnn,snapnet
+      model: threshold,svm,rrnn,snapnet
