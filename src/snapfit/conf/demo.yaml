@@ -11,7 +11,8 @@ seed: 0                # one seed for every stage: same seed -> same numbers
 preset: quick          # dataset + bench scale (conf/preset/<name>.yaml)
 closedloop_trials: 5   # lens-frame episodes per insertion scheme (paper: 15)
 snapnet_train:         # the closed loop's SnapNet (trained on hold-role trials, every window:
-  epochs: 20           # a 4000-window cap or 12 epochs gave a detector that false-triggered
-  patience: 5          # before contact in every episode)
+  epochs: 40           # a 4000-window cap gave a detector that false-triggered before contact
+  patience: 5          # in every episode). It ends by early stopping on validation F1 (epoch
+                       # 6 of the quick preset, seed 0); 40 is only a cap
 highlight_trials: 2    # test trials recorded to .rrd with the detector's predictions
 workers: 2             # processes for synthesis and the closed loop
