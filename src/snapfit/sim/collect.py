@@ -63,7 +63,8 @@ class Timeline:
 class Events:
     """Confounders at absolute trial times [s] (drawn by the synthesiser's scenario).
 
-    ``bumps``: (t, duration_s, fx, fy, fz) half-sine force [N] on the hand;
+    ``bumps``: (t, duration_s, fx, fy, fz[, on_tool]) half-sine force [N] on the hand, or
+    with ``on_tool`` = 1 on the fingers/part below the load cell;
     ``gain_switches``: (t, factor) the translational stiffness is multiplied by factor;
     ``regrips``: (t, factor) the grasp force steps to factor x nominal (gripper actuation);
     ``clicks``: (t, amplitude, frequency_hz) airborne/structure-borne clicks (microphone);
@@ -278,6 +279,7 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
     xf = d.xfrc_applied
     pb, mb = w.part_body, w.mate_body
     hand = m.body("hand").id
+    cell = m.body("loadcell").id
     ux, uy, uz = (float(c) for c in u)
     guard = w.robot.collision_force_N
     lay = sensor_layout(nj)
@@ -362,10 +364,18 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
             xf[mb, 1] = -fpy
             xf[mb, 2] = -fpz
         bx = by = bz = 0.0
-        for tb, dur, fbx, fby, fbz in ev.bumps:
+        bump_hand = [0.0, 0.0, 0.0]
+        bump_tool = [0.0, 0.0, 0.0]
+        for tb, dur, fbx, fby, fbz, *where in ev.bumps:
             h = _half_sine(t, tb, dur)
-            bx, by, bz = bx + h * fbx, by + h * fby, bz + h * fbz
-        xf[hand, 0], xf[hand, 1], xf[hand, 2] = bx, by, bz
+            if h:
+                # on the hand housing (above the load cell) or on the fingers/part (below it:
+                # the cell reads it)
+                tgt = bump_tool if where and where[0] else bump_hand
+                tgt[0], tgt[1], tgt[2] = tgt[0] + h * fbx, tgt[1] + h * fby, tgt[2] + h * fbz
+                bx, by, bz = bx + h * fbx, by + h * fby, bz + h * fbz
+        xf[hand, :3] = bump_hand
+        xf[cell, :3] = bump_tool
         ctl.apply()
         if spec.drive_nuisance:
             q = d.qpos[:nj]

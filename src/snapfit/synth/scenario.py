@@ -117,7 +117,8 @@ def _events(rng, scen: dict[str, Any], dur: float) -> Events:
     for t in _poisson_times(rng, rates["bumps"], dur):
         d = rng.normal(size=3)
         d *= _u(rng, scen["bump_N"]) / np.linalg.norm(d)
-        bumps.append((float(t), _u(rng, scen["bump_ms"]) * 1e-3, *map(float, d)))
+        on_tool = float(rng.random() < scen["bump_on_tool_frac"])
+        bumps.append((float(t), _u(rng, scen["bump_ms"]) * 1e-3, *map(float, d), on_tool))
     switches = [
         (float(t), _u(rng, scen["gain_factor"]))
         for t in _poisson_times(rng, rates["gain_switches"], dur)

@@ -37,6 +37,8 @@ rates_per_min:                  # Poisson events over the whole trial
   noise_bursts: 4               # the second arm's motors running
 bump_N: [1.0, 8.0]
 bump_ms: [5.0, 30.0]
+bump_on_tool_frac: 0.5          # share of bumps that hit the fingers or the held part (below the
+                                # load cell) rather than the hand housing
 gain_factor: [0.5, 2.0]
 regrip_factor: [0.6, 1.4]
 click_amp: [0.002, 0.05]        # microphone units (the snap's modal excitation is ~0.02-0.2)
