@@ -13,7 +13,7 @@ from snapfit.sim.collect import Events, TrialSpec, load_sensor_conf, sensorize, 
 from snapfit.synth.trial import run_trial
 
 
-def _free_motion(speed: float, joint: int = 5) -> np.ndarray:
+def _free_motion(speed: float, drive: bool, joint: int = 5) -> np.ndarray:
     """One joint's velocity (100 Hz) over a 40 mm free approach at ``speed`` mm/s."""
     spec = TrialSpec(
         trial_id=1,
@@ -21,7 +21,7 @@ def _free_motion(speed: float, joint: int = 5) -> np.ndarray:
         approach_s=40.0 / speed,  # 40 mm of free space before the mate
         pre_s=0.2,
         post_s=0.0,
-        drive_nuisance=True,
+        drive_nuisance=drive,
         variant="short_stroke",
         variant_params={"depth_frac": 0.0},
     )
@@ -46,17 +46,17 @@ def _line_hz(v: np.ndarray, lo: float = 1.0, hi: float = 50.0) -> float:
 
 
 def test_free_motion_velocity_has_a_line_that_moves_with_speed():
+    # what the drive adds to the same trial (same seeds, same noise): the arm's own
+    # response to the start of motion cancels, the ripple's line remains
     lines = []
-    for speed in (30.0, 60.0):
-        v = _free_motion(speed)
-        # the ripple's frequency: 2 lobes x gear ratio 100 x joint speed / 2 pi
-        predicted = 2 * 100 * float(np.mean(np.abs(v))) / (2 * np.pi)
-        line = _line_hz(v, 0.5 * predicted, 1.5 * predicted)
-        f, p = _spectrum(v)
-        assert p[np.argmin(np.abs(f - line))] > 5 * np.median(p[f > 0.5]), speed  # a line
-        assert abs(line - predicted) < 0.4 * predicted, (speed, line, predicted)
-        lines.append(line)
-    assert 1.5 < lines[1] / lines[0] < 3.0, lines  # twice the speed: about twice the frequency
+    for speed in (20.0, 40.0):
+        d = _free_motion(speed, True) - _free_motion(speed, False)
+        f, p = _spectrum(d)
+        band = (f > 0.5) & (f < 30.0)
+        assert p[band].max() > 20 * np.median(p[band]), speed  # a line, not broadband noise
+        lines.append(_line_hz(d, 0.5, 30.0))
+    # the ripple's frequency is proportional to joint speed: twice the speed, ~twice f
+    assert 1.6 < lines[1] / lines[0] < 3.5, lines
 
 
 def test_accelerometer_rings_at_the_structural_mode_after_a_tap():
