@@ -24,9 +24,7 @@ class Command:
 
 
 COMMANDS: dict[str, Command] = {
-    "synth": Command(
-        "snapfit.synth.app:main", "synth", "synthesise a dataset with MuJoCo physics"
-    ),
+    "synth": Command("snapfit.synth.app:main", "synth", "synthesise a dataset with MuJoCo physics"),
     "validate": Command(
         "snapfit.dataset.validate:main", "validate", "check a dataset against the snapfit/1 format"
     ),
@@ -65,7 +63,7 @@ COMMANDS: dict[str, Command] = {
         "snapfit.benchmarks.aggregate:main", "bench_aggregate", "rebuild tables from a sweep dir"
     ),
     "closedloop": Command(
-        "snapfit.sim.closedloop:main", "closedloop", "bimanual DS + VIC insertion, detector in loop"
+        "snapfit.closedloop.app:main", "closedloop", "bimanual DS + VIC insertion, detector in loop"
     ),
     "viz": Command("snapfit.viz.app:main", "viz", "rerun recordings of trials and episodes"),
     "demo": Command("snapfit.demo:main", "demo", "the main job: run the whole pipeline end to end"),

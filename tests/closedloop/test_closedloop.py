@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 from hydra import compose, initialize_config_module
 
-from snapfit.sim.closedloop import TrialResult, run_trial, trial_cfg
-from snapfit.sim.episode import load_episode, save_episode
+from snapfit.closedloop.config import trial_cfg
+from snapfit.closedloop.episode import load_episode, save_episode
+from snapfit.closedloop.trial import TrialResult, run_trial
 from snapfit.sim.parts import load_part
 from snapfit.sim.vic import VICParams, stiffness
 

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from snapfit.closedloop.episode import Episode, load_episode, save_episode
 from snapfit.errors import SnapfitError
-from snapfit.sim.episode import Episode, load_episode, save_episode
 
 
 def _episode(n: int = 30) -> Episode:

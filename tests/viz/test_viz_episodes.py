@@ -11,8 +11,8 @@ import rerun as rr
 from viz_rrdread import marker_peak_ns, recordings
 
 from snapfit.app import check_overrides
+from snapfit.closedloop.episode import Episode, save_episode
 from snapfit.errors import SnapfitError
-from snapfit.sim.episode import Episode, save_episode
 from snapfit.viz.app import main
 
 C45 = math.cos(math.pi / 4)

@@ -18,7 +18,7 @@ from typing import Any
 
 from snapfit import __version__
 from snapfit.dataset.atomic import write_json_atomic
-from snapfit.dataset.store import git_sha
+from snapfit.provenance import git_sha
 
 RESULT_NAME = "result.json"
 PLAN_NAME = "plan.json"  # a preset run's tables and commands, written before any runs

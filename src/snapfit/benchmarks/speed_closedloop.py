@@ -37,8 +37,9 @@ def main(argv: list[str] | None = None) -> None:
     import torch
     from hydra import compose, initialize_config_module
 
+    from snapfit.closedloop.config import trial_cfg
+    from snapfit.closedloop.trial import run_trial
     from snapfit.sim.bimanual import BimanualWorld
-    from snapfit.sim.closedloop import run_trial, trial_cfg
     from snapfit.sim.parts import load_part
 
     torch.set_num_threads(1)

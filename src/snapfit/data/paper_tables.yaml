@@ -84,3 +84,18 @@ learning_curve:
   converges_by_epoch: 30
   epochs: 500
   rows: {}
+
+# The closed loop's tables (snapfit closedloop): keyed by controller name.
+insertion_schemes:
+  paper_label: tab:assembly_ablation
+  caption: Ablation on insertion scheme (lens-frame, 15 trials).
+  part: lens_frame
+  rows:
+    position: {success: 6/15 (40%), F_max_N: 25.1 +- 3.8}
+    impedance: {success: 11/15 (73%), F_max_N: 22.4 +- 4.2}
+    vic: {success: 15/15 (100%), F_max_N: 16.3 +- 3.1}
+
+ds_tracking:
+  paper_label: tab:ds_metrics
+  rows:
+    ds: {eps_sync_mm: 2.1 +- 0.9, eps_dec_mm: 2.6 +- 1.1}

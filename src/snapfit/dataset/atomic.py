@@ -46,3 +46,18 @@ def sha256_file(path: Path, bufsize: int = 1 << 20) -> str:
         while chunk := f.read(bufsize):
             h.update(chunk)
     return h.hexdigest()
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    write_bytes_atomic(path, text.encode())
+
+
+def save_figure_atomic(fig: Any, path: Path, dpi: int = 110) -> Path:
+    """A matplotlib figure as a PNG (closed afterwards), renamed into place."""
+    import matplotlib.pyplot as plt
+
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.partial.png")  # savefig wants the suffix
+    fig.savefig(tmp, dpi=dpi)
+    plt.close(fig)
+    replace_into(tmp, path)
+    return path

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import subprocess
 from collections import Counter
 from pathlib import Path
 from typing import Any
@@ -39,6 +38,7 @@ from snapfit.dataset.schema import (
     data_schema,
 )
 from snapfit.errors import SnapfitError
+from snapfit.provenance import git_sha  # noqa: F401  (moved; re-exported for old callers)
 
 FILES_PER_CHUNK = 1000
 PARQUET_OPTIONS: dict[str, Any] = dict(
@@ -48,20 +48,6 @@ NAN_POLICY = {
     "nan": "forbidden in every column",
     "null": "allowed only in channels marked nullable (absent sensor, ingest gap)",
 }
-
-
-def git_sha() -> str | None:
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            cwd=Path(__file__).resolve().parent,
-            capture_output=True,
-            text=True,
-            timeout=5,
-        )
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return out.stdout.strip() or None if out.returncode == 0 else None
 
 
 def trial_table(trials: list[Trial], channels: list[Channel]) -> pa.Table:

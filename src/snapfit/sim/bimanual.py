@@ -28,6 +28,7 @@ import numpy as np
 
 from snapfit.sim import sensors
 from snapfit.sim.impedance import CartesianImpedance
+from snapfit.sim.layout import Layout
 from snapfit.sim.parts import PartSpec, SnapLaw
 from snapfit.sim.robots import RobotSpec, arm_xml, load_robot
 
@@ -70,32 +71,6 @@ def quat_tool_along(direction: np.ndarray) -> np.ndarray:
     q = np.empty(4)
     mujoco.mju_mat2Quat(q, np.column_stack([x, y, z]).ravel())
     return q
-
-
-@dataclass(frozen=True)
-class Layout:
-    """Work-cell geometry (m, world frame); see ``conf/closedloop.yaml`` for each value."""
-
-    base_hold: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    base_insert: tuple[float, float, float] = (1.1, 0.0, 0.0)
-    assembly: tuple[float, float, float] = (0.52, 0.0, 0.50)  # arm 1's tool tip at staging
-    rest_hold: tuple[float, float, float] = (0.40, -0.12, 0.48)
-    rest_insert: tuple[float, float, float] = (0.72, 0.12, 0.48)
-    fixture_hold: tuple[float, float, float] = (0.46, -0.08, 0.36)
-    fixture_insert: tuple[float, float, float] = (0.68, 0.08, 0.36)
-    approach_gap_mm: float = 6.0  # part interface -> mate entry at staging
-    overtravel_mm: float = 10.0  # commanded depth beyond the seat (conf/closedloop.yaml: why)
-    mate_depth_mm: float = 8.0  # tool tip -> groove entry along arm 1's tool axis
-    # insertion direction of the part (world); None: horizontal, from arm 2 towards arm 1
-    insert_axis: tuple[float, float, float] | None = None
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> Layout:
-        kw = {
-            k: (tuple(v) if isinstance(v, list | tuple) else None if v is None else float(v))
-            for k, v in d.items()
-        }
-        return cls(**kw)
 
 
 def _part_body(name: str, pos: np.ndarray, quat: np.ndarray, mass: float, geoms: str) -> str:

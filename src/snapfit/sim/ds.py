@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
-@dataclass(frozen=True)
+@dataclass  # not frozen: it is also the hydra schema of `ds.*`
 class DSParams:
     """The authors' public defaults (DESIGN.md, issue 6)."""
 

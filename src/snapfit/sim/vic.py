@@ -22,7 +22,7 @@ import numpy as np
 SCHEDULES = ("intended", "printed")
 
 
-@dataclass(frozen=True)
+@dataclass  # not frozen: it is also the hydra schema of `vic.*`
 class VICParams:
     """Paper values (Experimental Setup): K0 = 2000 N/m, Kf = 100 N/m, lambda = 10/s, alpha = 2."""
 

@@ -182,7 +182,7 @@ def log_episode(rec: rr.RecordingStream, ep: Any, source: str = "") -> None:
 
 def episode_job(path: str | Path) -> tuple[RecordingJob, Any]:
     """The recording job of one episode file, and the loaded episode (for the blueprint)."""
-    from snapfit.sim.episode import load_episode
+    from snapfit.closedloop.episode import load_episode
 
     ep = load_episode(path)  # raises SnapfitError on a bad path/file
     name = f"episode {Path(path).name}"

@@ -1,0 +1,182 @@
+"""``snapfit closedloop``: jobs (one config, N trials) and sweeps (``-m``) of the closed loop.
+
+A job writes ``summary.json``, ``trials.csv``, ``table.md|csv``, PNGs and one episode
+directory per trial (``snapfit.closedloop.episode``) under its output dir; a multirun's
+``SweepTable`` callback (and every finishing job) rebuilds ``table.md|csv`` and the
+contact-force figure for the whole sweep, with the paper's numbers beside ours.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from hydra.experimental.callback import Callback
+from omegaconf import DictConfig
+
+from snapfit.closedloop.config import TrialCfg, cfg_doc, load_conf, trial_cfg
+from snapfit.closedloop.detector import checkpoint_dir
+from snapfit.closedloop.episode import save_episode
+from snapfit.closedloop.figures import plot_ds, plot_forces, plot_overtravel
+from snapfit.closedloop.report import summarise, write_table
+from snapfit.closedloop.trial import run_trial
+from snapfit.dataset.atomic import write_text_atomic
+from snapfit.provenance import git_sha
+from snapfit.sim.parts import PartSpec, part_from_dict
+from snapfit.sim.vic import plot_schedules
+
+
+def _run_one(c: TrialCfg, trial: int, ep_dir: Path | None) -> tuple[dict, np.ndarray]:
+    import torch
+
+    torch.set_num_threads(1)
+    res = run_trial(c, trial)
+    if ep_dir is not None:
+        save_episode(res.episode, ep_dir / f"trial-{trial:03d}")
+    if trial == 0 and ep_dir is not None:
+        plot_ds(ep_dir.parent / "ds_tracking.png", res.episode)
+    return res.metrics, res.aligned_force
+
+
+def run_job(
+    c: TrialCfg,
+    trials: int,
+    out: Path,
+    workers: int = 1,
+    save: bool = True,
+    plots: bool = True,
+    progress: bool = True,
+) -> dict[str, Any]:
+    out.mkdir(parents=True, exist_ok=True)
+    ep_dir = out / "episodes" if save else None
+    if workers > 1:
+        from joblib import Parallel, delayed
+
+        res = Parallel(n_jobs=workers)(delayed(_run_one)(c, k, ep_dir) for k in range(trials))
+    else:
+        res = []
+        for k in range(trials):
+            res.append(_run_one(c, k, ep_dir))
+            if progress:
+                m = res[-1][0]
+                lat = "-" if m["latency_ms"] is None else f"{m['latency_ms']:.0f}"
+                print(
+                    f"  trial {k}: {m['outcome']:<14} F_max {m['F_max_N']:5.1f} N  "
+                    f"latency {lat} ms  sim {m['sim_s']:.1f} s  RTF {m['rtf']:.1f}x",
+                    flush=True,
+                )
+    rows = [r[0] for r in res]
+    summary = summarise(rows)
+    doc = {"summary": summary, "trials": rows, "config": _cfg_doc(c)}
+    write_text_atomic(out / "summary.json", json.dumps(doc, indent=1, default=_json_default) + "\n")
+    np.save(out / "aligned_force.npy", np.stack([r[1] for r in res]))
+    buf = io.StringIO()
+    wr = csv.DictWriter(buf, fieldnames=list(rows[0]))
+    wr.writeheader()
+    wr.writerows(rows)
+    write_text_atomic(out / "trials.csv", buf.getvalue())
+    write_table(out, [summary])
+    if plots:
+        title = f"{c.controller.name} / {c.detector.label}"
+        snapped = np.array([r["snap_s"] is not None for r in rows])
+        traces = np.stack([r[1] for r in res])
+        plot_forces(out / "contact_force.png", [(title, traces, snapped, c.part_spec.break_N)])
+        plot_schedules(out / "vic_schedule.png", c.vic)
+    return summary
+
+
+def _json_default(x: Any) -> Any:
+    if isinstance(x, np.generic):
+        return x.item()
+    raise TypeError(type(x))
+
+
+def _cfg_doc(c: TrialCfg) -> dict[str, Any]:
+    """The resolved trial config plus what it ran against (part constants, code version):
+    the sim's catalog evolves, so a table says which physics produced it."""
+    return {**cfg_doc(c), "git_sha": (git_sha() or "")[:7]}
+
+
+def _job_part(doc: dict[str, Any]) -> PartSpec:
+    """The part a job simulated (its ``part.*`` overrides included), from its summary."""
+    return part_from_dict(doc["config"]["part_spec"])
+
+
+def aggregate_sweep(sweep_dir: Path) -> Path | None:
+    """Rebuild the sweep's table and contact-force figure from every finished job."""
+    jobs = sorted(p.parent for p in Path(sweep_dir).glob("*/summary.json"))
+    if not jobs:
+        return None
+    sums, groups = [], []
+    for j in jobs:
+        doc = json.loads((j / "summary.json").read_text())
+        s = summarise(doc["trials"])  # from the per-trial rows: one definition of every column
+        sums.append(s)
+        f = j / "aligned_force.npy"
+        if f.is_file():
+            title = f"{s['controller']} / {s['detector']}"
+            if s["controller"] == "vic":
+                title += f" ({s['vic_schedule']})"
+            snapped = np.array([r["snap_s"] is not None for r in doc["trials"]])
+            groups.append((title, np.load(f), snapped, _job_part(doc).break_N))
+    path = write_table(Path(sweep_dir), sums)
+    if groups:
+        plot_forces(Path(sweep_dir) / "contact_force.png", groups)
+    if len({s["overtravel_mm"] for s in sums}) > 1:
+        part = _job_part(json.loads((jobs[0] / "summary.json").read_text()))
+        plot_overtravel(Path(sweep_dir) / "fmax_vs_overtravel.png", sums, part)
+    return path
+
+
+class SweepTable(Callback):
+    """A hydra callback so `-m` sweeps end with one table for all their jobs."""
+
+    def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+        path = aggregate_sweep(Path(config.hydra.sweep.dir))
+        if path is not None:
+            print(f"sweep table: {path}")
+
+
+def _output_dir(cfg: DictConfig) -> tuple[Path, Path | None]:
+    """(job dir, sweep dir or None)."""
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    try:
+        hc = HydraConfig.get()
+    except ValueError:
+        return Path(cfg.out), None
+    if hc.mode == RunMode.MULTIRUN:
+        return Path(hc.runtime.output_dir), Path(hc.sweep.dir)
+    return Path(cfg.out), None
+
+
+def main(cfg: DictConfig) -> dict[str, Any]:
+    conf = load_conf(cfg)  # types and ranges (also checked at compose time by snapfit.app)
+    c = trial_cfg(conf)
+    if c.detector.name == "checkpoint":
+        checkpoint_dir(c.detector.path)
+    trials = conf.trials
+    out, sweep = _output_dir(cfg)
+    print(
+        f"closedloop: {c.part} controller={c.controller.name} detector={c.detector.label} "
+        f"trials={trials} -> {out}",
+        flush=True,
+    )
+    s = run_job(c, trials, out, conf.workers, conf.save_episodes, conf.plots)
+    print(
+        f"{s['controller']}/{s['detector']}: success {s['successes']}/{s['trials']}, "
+        f"F_max {s['F_max_mean_N']:.1f} +- {s['F_max_std_N']:.1f} N, detected "
+        f"{s['detected']}/{s['trials']}, latency {s['latency_mean_ms']:.0f} ms, false "
+        f"triggers {s['false_triggers']} (+{s['alarms_outside_gate']} outside the gate), "
+        f"eps_sync {s['eps_sync_mean_mm']:.1f} mm, eps_dec "
+        f"{s['eps_dec_mean_mm']:.1f} mm, RTF {s['rtf']:.1f}x"
+    )
+    if sweep is not None:
+        aggregate_sweep(sweep)
+    print(f"table: {out / 'table.md'}")
+    return s

@@ -1,0 +1,132 @@
+"""Figures of closed-loop jobs: contact force at the snap, F_max vs overtravel, DS tracking."""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from snapfit.closedloop.episode import Episode
+from snapfit.closedloop.trial import ALIGN_T
+from snapfit.dataset.atomic import save_figure_atomic
+from snapfit.sim.parts import PartSpec
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_forces(
+    path: Path, groups: list[tuple[str, np.ndarray, np.ndarray, float]], ncols: int = 3
+) -> None:
+    """Contact force in the insertion phase, aligned at the snap-through, one panel per job
+    (title, traces [trials, len(ALIGN_T)], snapped [trials] bool, break force). Trials that
+    never snapped (jam, fracture, halt) are drawn grey, aligned at their episode's end."""
+    plt = _plt()
+    ncols = min(ncols, len(groups))
+    nrows = -(-len(groups) // ncols)
+    fig, axes = plt.subplots(
+        nrows, ncols, figsize=(4.4 * ncols, 3.3 * nrows), sharey=True, squeeze=False
+    )
+    for ax in axes.ravel()[len(groups) :]:
+        ax.set_visible(False)
+    for ax, (title, traces, snapped, brk) in zip(axes.ravel(), groups, strict=False):
+        for tr, ok in zip(traces, snapped, strict=True):
+            if ok:
+                ax.plot(ALIGN_T, tr, lw=0.8, alpha=0.7)
+            else:
+                ax.plot(ALIGN_T, tr, lw=0.8, color="0.6", ls="--")
+        good = traces[snapped] if snapped.any() else traces[:0]
+        if len(good) and np.isfinite(good).any():
+            with warnings.catch_warnings():  # all-NaN columns: no trial there
+                warnings.simplefilter("ignore")
+                mean = np.nanmean(good, axis=0)
+            ax.plot(ALIGN_T, mean, "k", lw=1.5, label="mean (snapped)")
+        ax.axhline(brk, color="r", ls="--", lw=1, label="break force")
+        ax.axvline(0, color="k", ls=":", lw=0.8)
+        n_ok = int(snapped.sum())
+        ax.set_title(f"{title}: {n_ok}/{len(snapped)} snapped", fontsize=9)
+        ax.set_xlabel("time from snap-through (s)")
+        fin = np.isfinite(traces)
+        if fin.any():
+            cols = np.flatnonzero(fin.any(axis=0))
+            ax.set_xlim(max(ALIGN_T[cols[0]], -6.0), ALIGN_T[cols[-1]])
+        ax.grid(alpha=0.3)
+    for r in range(nrows):
+        axes[r][0].set_ylabel("contact force (N)")
+    axes[0][0].legend(fontsize=7)
+    fig.tight_layout()
+    save_figure_atomic(fig, path)
+
+
+def plot_overtravel(path: Path, summaries: list[dict[str, Any]], part: PartSpec) -> None:
+    """F_max against the commanded overtravel, one line per scheme: where the push after the
+    snap (not the latch) sets the peak, and whether VIC's stop-and-soften lowers it."""
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
+    schemes: dict[str, list[dict[str, Any]]] = {}
+    for s in summaries:
+        name = f"{s['controller']} / {s['detector']}"
+        name += f" ({s['vic_schedule']})" if s["controller"] == "vic" else ""
+        schemes.setdefault(name, []).append(s)
+    for name, ss in sorted(schemes.items()):
+        ss = sorted(ss, key=lambda s: s["overtravel_mm"])
+        x = [s["overtravel_mm"] for s in ss]
+        m = np.array([s["F_max_mean_N"] for s in ss])
+        sd = np.array([s["F_max_std_N"] for s in ss])
+        line = a1.errorbar(x, m, yerr=sd, marker="o", capsize=3, label=name)[0]
+        post = [s["F_post_snap_mean_N"] for s in ss]
+        a1.plot(x, post, ls=":", color=line.get_color(), lw=1)
+        a2.plot(x, [100 * s["successes"] / s["trials"] for s in ss], marker="o", label=name)
+    a1.axhline(
+        max(la.f_peak_N for la in part.latches),
+        color="0.4",
+        ls="--",
+        lw=1,
+        label="nominal latch peak",
+    )
+    a1.axhline(part.break_N, color="r", ls="--", lw=1, label="break force")
+    a1.set_xlabel("commanded overtravel beyond the seat (mm)")
+    a1.set_ylabel("F_max (N); dotted: after the snap")
+    a2.set_xlabel("commanded overtravel beyond the seat (mm)")
+    a2.set_ylabel("success (%)")
+    a2.set_ylim(-5, 105)
+    a1.legend(fontsize=7)
+    for ax in (a1, a2):
+        ax.grid(alpha=0.3)
+    a1.set_title(f"{part.name}: peak contact force", fontsize=9)
+    a2.set_title("success rate", fontsize=9)
+    fig.tight_layout()
+    save_figure_atomic(fig, path)
+
+
+def plot_ds(path: Path, ep: Episode) -> None:
+    """Normalised tracking error and phase progress per arm, phases shaded (paper's DS fig)."""
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    t = ep.t
+    ph = ep.series["phase"]
+    shades = {1: 0.93, 2: 0.82, 3: 0.68}
+    for ax in (a1, a2):
+        for k, g in shades.items():
+            sel = ph == k
+            if sel.any():
+                ax.axvspan(t[sel][0], t[sel][-1], color=str(g), zorder=0)
+    arms = (("FR3-like (holds)", "tab:red", "-"), ("Heal-like (inserts)", "tab:blue", "--"))
+    for i, (name, col, ls) in enumerate(arms):
+        a1.plot(t, ep.series[f"err_norm_{i + 1}"], color=col, ls=ls, label=name)
+        a2.plot(t, ep.phases[:, i], color=col, ls=ls, label=name)
+    a1.set_ylabel("normalised error E_i / L")
+    a2.set_ylabel("phase z_i")
+    a2.set_xlabel("time (s); shaded: phase 1 / 2 / 3")
+    a1.legend(fontsize=8)
+    a1.set_title(f"DS coordination ({ep.meta['controller']}, trial {ep.meta['trial']})", fontsize=9)
+    fig.tight_layout()
+    save_figure_atomic(fig, path)

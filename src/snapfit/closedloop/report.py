@@ -1,0 +1,191 @@
+"""Summaries and tables of closed-loop jobs, with the paper's numbers beside ours.
+
+One definition of every column: ``summarise`` builds a job's summary from its per-trial
+rows, and a sweep's table is rebuilt from those rows (``snapfit.closedloop.app``).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from snapfit.closedloop.config import CONTROLLERS
+from snapfit.dataset.atomic import write_text_atomic
+from snapfit.markdown import table_lines
+from snapfit.paper import paper_tables
+
+
+def _paper_scheme(s: dict[str, Any]) -> tuple[str, str]:
+    """(success, F_max) of the paper's insertion-scheme table; it has the lens frame only."""
+    table = paper_tables()["insertion_schemes"]
+    row = table["rows"].get(s["controller"]) if s["part"] == table["part"] else None
+    return (row["success"], row["F_max_N"]) if row else ("-", "-")
+
+
+def _ms(xs: list[float | None]) -> tuple[float, float, int]:
+    v = np.array([x for x in xs if x is not None], float)
+    if v.size == 0:
+        return float("nan"), float("nan"), 0
+    return float(v.mean()), float(v.std()), int(v.size)
+
+
+def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    n = len(rows)
+    ok = sum(r["success"] for r in rows)
+    f = _ms([r["F_max_N"] for r in rows])
+    f_pre = _ms([r["F_pre_snap_N"] for r in rows])
+    f_post = _ms([r["F_post_snap_N"] for r in rows])
+    f_ok = _ms([r["F_max_N"] for r in rows if r["success"]])
+    lat = _ms([r["latency_ms"] for r in rows])
+    sync = _ms([r["eps_sync_mm"] for r in rows])
+    dec = _ms([r["eps_dec_mm"] for r in rows])
+    outcomes: dict[str, int] = {}
+    for r in rows:
+        outcomes[r["outcome"]] = outcomes.get(r["outcome"], 0) + 1
+    sim = sum(r["sim_s"] for r in rows)
+    wall = sum(r["wall_s"] for r in rows)
+    r0 = rows[0]
+    return {
+        "part": r0["part"],
+        "controller": r0["controller"],
+        "detector": r0["detector"],
+        "vic_schedule": r0["vic_schedule"],
+        "overtravel_mm": r0.get("overtravel_mm", float("nan")),
+        "trials": n,
+        "successes": ok,
+        "outcomes": outcomes,
+        "F_max_mean_N": f[0],
+        "F_max_std_N": f[1],
+        "F_pre_snap_mean_N": f_pre[0],
+        "F_post_snap_mean_N": f_post[0],
+        "F_max_success_mean_N": f_ok[0],
+        "F_max_success_std_N": f_ok[1],
+        "detected": sum(r["detected"] for r in rows),
+        "latency_mean_ms": lat[0],
+        "latency_std_ms": lat[1],
+        "false_triggers": sum(r["false_triggers"] for r in rows),
+        "repeat_alarms": sum(r.get("repeat_alarms", 0) for r in rows),
+        "alarms_outside_gate": sum(r.get("alarms_outside_gate", 0) for r in rows),
+        "eps_sync_mean_mm": sync[0],
+        "eps_sync_std_mm": sync[1],
+        "eps_dec_mean_mm": dec[0],
+        "eps_dec_std_mm": dec[1],
+        "sim_s": sim,
+        "wall_s": wall,
+        "rtf": sim / wall if wall else float("nan"),
+        "det_step_p99_ms": max(r["det_step_p99_ms"] for r in rows),
+    }
+
+
+TABLE_COLS = (
+    "controller",
+    "detector",
+    "schedule",
+    "overtravel (mm)",
+    "success",
+    "paper success",
+    "F_max (N)",
+    "paper F_max (N)",
+    "F pre/post snap (N)",
+    "outcomes",
+    "detected",
+    "latency (ms)",
+    "false triggers",
+    "eps_sync (mm)",
+    "eps_dec (mm)",
+    "RTF",
+)
+
+
+def _pm(m: float, s: float, fmt: str = ".1f") -> str:
+    return "n/a" if not np.isfinite(m) else f"{m:{fmt}} +- {s:{fmt}}"
+
+
+def _row_order(s: dict[str, Any]) -> tuple:
+    return (
+        s["overtravel_mm"],
+        CONTROLLERS.index(s["controller"]),
+        s["detector"],
+        s["vic_schedule"],
+    )
+
+
+def table_rows(summaries: list[dict[str, Any]]) -> list[dict[str, str]]:
+    rows = []
+    for s in sorted(summaries, key=_row_order):
+        paper = _paper_scheme(s)
+        n, ok = s["trials"], s["successes"]
+        rows.append(
+            {
+                "controller": s["controller"],
+                "detector": s["detector"],
+                "schedule": s["vic_schedule"] if s["controller"] == "vic" else "-",
+                "overtravel (mm)": f"{s['overtravel_mm']:g}",
+                "success": f"{ok}/{n} ({100 * ok / n:.0f}%)",
+                "paper success": paper[0],
+                "F_max (N)": _pm(s["F_max_mean_N"], s["F_max_std_N"]),
+                "paper F_max (N)": paper[1],
+                "F pre/post snap (N)": f"{s['F_pre_snap_mean_N']:.1f} / "
+                f"{s['F_post_snap_mean_N']:.1f}",
+                "outcomes": " ".join(f"{k}:{v}" for k, v in sorted(s["outcomes"].items())),
+                "detected": f"{s['detected']}/{n}",
+                "latency (ms)": _pm(s["latency_mean_ms"], s["latency_std_ms"], ".0f"),
+                "false triggers": str(s["false_triggers"])
+                + (f" (+{s['repeat_alarms']} repeats)" if s.get("repeat_alarms") else ""),
+                "eps_sync (mm)": _pm(s["eps_sync_mean_mm"], s["eps_sync_std_mm"]),
+                "eps_dec (mm)": _pm(s["eps_dec_mean_mm"], s["eps_dec_std_mm"]),
+                "RTF": f"{s['rtf']:.1f}x",
+            }
+        )
+    return rows
+
+
+def write_table(out: Path, summaries: list[dict[str, Any]]) -> Path:
+    rows = table_rows(summaries)
+    part = summaries[0]["part"]
+    n = sorted({s["trials"] for s in summaries})
+    n = [n[0], n[-1]] if len(n) > 1 else n
+    ds = paper_tables()["ds_tracking"]["rows"]["ds"]
+    head = (
+        f"# Insertion schemes on {part} ({'-'.join(map(str, n))} trials per row)\n\n"
+        "Paper columns: Table 'Ablation on insertion scheme' (lens-frame only). "
+        f"Paper DS table: eps_sync {ds['eps_sync_mm']} mm, "
+        f"eps_dec {ds['eps_dec_mm']} mm.\n\n"
+    )
+    md = "\n".join(table_lines(TABLE_COLS, ([r[c] for c in TABLE_COLS] for r in rows))) + "\n"
+    # F_max change relative to fixed impedance on the same trajectory (the paper's ~30% claim)
+    base = {s["overtravel_mm"]: s for s in summaries if s["controller"] == "impedance"}
+    many = len({s["overtravel_mm"] for s in summaries}) > 1
+    lines = []
+    for s in sorted(summaries, key=_row_order):
+        ref = base.get(s["overtravel_mm"])
+        b = ref["F_max_mean_N"] if ref else float("nan")
+        b_ok = ref.get("F_max_success_mean_N", float("nan")) if ref else float("nan")
+        if s["controller"] == "impedance" or not np.isfinite(b) or b <= 0:
+            continue
+        name = f"{s['controller']}/{s['detector']}"
+        name += f" ({s['vic_schedule']})" if s["controller"] == "vic" else ""
+        name += f", overtravel {s['overtravel_mm']:g} mm" if many else ""
+        if s["successes"] == 0 and s["F_max_mean_N"] == 0.0:
+            lines.append(f"- {name}: no insertion (every trial halted before contact)")
+            continue
+        line = f"- {name}: F_max {100 * (s['F_max_mean_N'] / b - 1):+.0f}% vs fixed impedance"
+        ok = s.get("F_max_success_mean_N", float("nan"))
+        if np.isfinite(ok) and np.isfinite(b_ok):
+            line += (
+                f"; successful trials only {ok:.1f} +- {s['F_max_success_std_N']:.1f} N vs "
+                f"{b_ok:.1f} N ({100 * (ok / b_ok - 1):+.0f}%)"
+            )
+        lines.append(line)
+    md += "\n" + "\n".join(lines) + "\n" if lines else ""
+    write_text_atomic(out / "table.md", head + md)
+    buf = io.StringIO()
+    wr = csv.DictWriter(buf, fieldnames=list(TABLE_COLS))
+    wr.writeheader()
+    wr.writerows(rows)
+    write_text_atomic(out / "table.csv", buf.getvalue())
+    return out / "table.md"

@@ -1,0 +1,373 @@
+"""One closed-loop trial: bimanual pick / transport / insert with a detector in the loop.
+
+One trial (``run_trial``): the DS planner (``snapfit.sim.ds``) drives both arms at 100 Hz
+through the three phases; its velocity command is integrated into each arm's Cartesian
+impedance reference (x_ref, with D x_ref' as feed-forward), the 1 kHz physics runs the
+snap law between the parts, and the holding arm's measured joint velocities stream to the
+detector at 100 Hz (gated to the insertion phase, as the paper recommends). Controllers:
+
+* ``position`` — stiff Cartesian servo on both arms (``controller.k_trans``);
+* ``impedance`` — fixed Cartesian impedance K0 on both arms;
+* ``vic`` — K0 until the first detection t_s; then the holding arm's insertion-axis
+  stiffness follows the VIC schedule with D = alpha sqrt(K) (lateral axes keep K0) and
+  the inserting arm stops (the DS stops commanding it: its reference freezes).
+
+The snap event. ``SnapLaw.onsets`` (the dataset's label) is the moment the depth crosses
+the latch's peak, where the negative-stiffness branch starts. In the data-collection
+world (20-100 mm/s pushes) the snap-through follows within milliseconds; in this closed
+loop the DS push is quasi-static (sub-mm/s near the latch) and the two arms' inertia and
+the Heal-like arm's joint friction make the snap-through itself come ~0.1-0.7 s later.
+What a detector can see, and what the oracle and the latency refer to, is the
+snap-through: ``snap_s`` = the first time the latch is passed (end of its drop). Both
+times are recorded (``snap_s``, ``onset_label_s``).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from snapfit.closedloop.config import TrialCfg
+from snapfit.closedloop.detector import LoopDetector
+from snapfit.closedloop.episode import Episode
+from snapfit.errors import SnapfitError
+from snapfit.sim import sensors
+from snapfit.sim.bimanual import (
+    HOLD,
+    INSERT,
+    PREFIX,
+    BimanualWorld,
+    StreamingJointVel,
+    perpendicular,
+    solve_ik,
+)
+from snapfit.sim.ds import BimanualDS
+from snapfit.sim.parts import draw_f_peak_scale
+from snapfit.sim.vic import StiffnessSchedule
+
+INSERT_AXIS = 2  # the impedance target frame's z is the tool (= insertion) axis
+
+
+def _perception_error(rng: np.random.Generator, radius_mm: float, u: np.ndarray) -> np.ndarray:
+    """Uniform in a disc of ``radius_mm`` perpendicular to the insertion axis (m)."""
+    # horizontal axis: (u x z, u x (u x z)); vertical: (x, u x x)
+    a = np.cross(u, [0.0, 0.0, 1.0]) if abs(u[2]) < 0.9 else perpendicular(u)
+    a /= np.linalg.norm(a)
+    b = np.cross(u, a)
+    r = radius_mm * 1e-3 * np.sqrt(rng.uniform())
+    th = rng.uniform(0, 2 * np.pi)
+    return r * (np.cos(th) * a + np.sin(th) * b)
+
+
+def keyframes(w: BimanualWorld, delta: np.ndarray) -> list[np.ndarray]:
+    """p^(1..4) of both arms' tool tips ("Experimental Setup"): rest, grasp, staging,
+    hold (arm 1, = staging) / end of insertion (arm 2). Arm 2's staging and end carry the
+    perception error ``delta`` (where it believes the mate is: lateral and along the axis)."""
+    L = w.layout
+    u = w.u
+    entry = np.array(L.assembly) - L.mate_depth_mm * 1e-3 * u  # groove entry at staging
+    stage2 = entry - L.approach_gap_mm * 1e-3 * u + delta
+    end2 = entry + (w.part.seat_mm + L.overtravel_mm) * 1e-3 * u + delta
+    k1 = np.array([L.rest_hold, L.fixture_hold, L.assembly, L.assembly], float)
+    k2 = np.array([L.rest_insert, L.fixture_insert, stage2, end2], float)
+    return [k1, k2]
+
+
+def check_reach(w: BimanualWorld, kf: list[np.ndarray]) -> None:
+    """Every keyframe must be reachable with the task's tool orientation: an unreachable
+    one leaves the arm at its joint limits with the tool tilted (at assembly z = 0.40 m the
+    FR3 sat 118 mrad off, which moved the groove entry ~0.9 mm sideways: jams)."""
+    for i in (HOLD, INSERT):
+        for j in range(4):
+            try:
+                solve_ik(w.model, w.specs[i], PREFIX[i], kf[i][j], w.quat[i])
+            except RuntimeError as e:
+                raise SnapfitError(
+                    f"keyframe p{i + 1}^({j + 1}) {np.round(kf[i][j], 3).tolist()} is out of "
+                    f"{w.robots[i]}'s reach with the tool along the insertion axis ({e})"
+                ) from None
+
+
+@dataclass
+class TrialResult:
+    metrics: dict[str, Any]
+    episode: Episode
+    aligned_force: np.ndarray  # contact force on a fixed grid around the snap onset
+
+
+ALIGN_T = np.arange(-20.0, 25.0, 0.02)  # s around the snap-through, for the force figure
+
+
+def run_trial(c: TrialCfg, trial: int) -> TrialResult:
+    """Simulate one pick-transport-insert episode; deterministic for (c, trial)."""
+    wall0 = time.perf_counter()
+    rng = np.random.default_rng([c.seed, trial])
+    # this trial's part: the synthesis's part-to-part spread of the latch force
+    f_scale = draw_f_peak_scale(np.random.default_rng([c.seed, trial, 2]))
+    part = c.part_spec.scaled(f_peak=f_scale)
+    w = BimanualWorld(part, c.layout, c.robots)
+    lateral = _perception_error(rng, c.misalignment_mm, w.u)
+    along = rng.uniform(-1.0, 1.0) * c.depth_error_mm * 1e-3
+    delta = lateral + along * w.u
+    kf = keyframes(w, delta)
+    check_reach(w, kf)
+    w.place_arms((kf[HOLD][0], kf[INSERT][0]))
+    quats = [np.tile(w.quat[i], (4, 1)) for i in (HOLD, INSERT)]
+    ds = BimanualDS(kf, quats, c.ds)
+    ctl = c.controller
+    for arm in w.ctl:
+        arm.alpha = c.vic.alpha
+        arm.rot_damping = ctl.d_rot
+        arm.set_stiffness([ctl.k_trans] * 3 + [ctl.k_rot] * 3)
+    sched = StiffnessSchedule(c.vic)
+    spec = w.specs[HOLD]
+    n = spec.n_joints
+    enc = sensors.JointEncoder(**spec.encoder)
+    sensor = StreamingJointVel(enc, n, np.random.default_rng([c.seed, trial, 1]))
+    det = LoopDetector(c.detector, n)
+    sub = int(round(1.0 / (c.ds.rate_hz * w.model.opt.timestep)))
+    block = np.empty((sub, n))
+    x_ref = w.ee_pos().copy()
+    bodies = w.logged_bodies()
+    act0 = [a.act0 for a in w.ctl]
+    R = np.empty(9)
+
+    log: dict[str, list] = {
+        k: []
+        for k in (
+            "t",
+            "pos",
+            "quat",
+            "force",
+            "K",
+            "z",
+            "err",
+            "p",
+            "phase",
+            "depth",
+            "gate",
+            "xref",
+            "qd",
+        )
+    }
+    detections: list[float] = []
+    det_lat: list[float] = []
+    gated_events: list[float] = []
+    t_end = c.max_s
+    t_phase3: float | None = None
+    t_trigger: float | None = None
+    t_snap: float | None = None  # snap-through: the first latch passed (see module doc)
+    sync_err: list[float] = []
+    dec_err: list[float] = []
+    n_ticks = int(round(c.max_s * c.ds.rate_hz))
+    setup_s = time.perf_counter() - wall0  # world build, IK, model load: not sim time
+    loop0 = time.perf_counter()
+    for _ in range(n_ticks):
+        pos = w.ee_pos()
+        cmd = ds.step(pos)
+        if cmd.switched:
+            if cmd.phase == 2:  # pick-up done: close both grippers
+                w.grasp(HOLD)
+                w.grasp(INSERT)
+            elif cmd.phase == 3:
+                # The holding arm holds its posture too: null-space target := its joints now.
+                # Left at the rest pose's IK (place_arms), the 7-DoF arm's posture spring
+                # drags its redundant joints (0, 2, 3, 5, 6) at 1-2 mrad/s through the whole
+                # hold, 10-20x the encoder noise; the dataset's arms sit at their posture
+                # target and never do that, so the detector took the drift for an event.
+                w.ctl[HOLD].q_post = w.data.qpos[w.hold_qadr].copy()
+                w.contact_on = True
+                t_phase3 = w.t
+                t_end = min(t_end, w.t + c.phase3_timeout_s)
+            elif cmd.phase == 4:
+                t_end = min(t_end, w.t + c.settle_s)
+        if cmd.phase in (1, 2):
+            sync_err.append(float(cmd.err.mean()))
+        elif cmd.phase == 3 and t_trigger is None:
+            dec_err.append(float(cmd.err[INSERT]))
+        x_ref += cmd.vel / c.ds.rate_hz
+        for i, arm in enumerate(w.ctl):
+            arm.set_target(x_ref[i], cmd.quat[i])
+            # feed-forward D x_ref' in the target frame (the damper's reference velocity)
+            mujoco.mju_quat2Mat(R, cmd.quat[i])
+            w.data.ctrl[act0[i] : act0[i] + 3] = arm.D[:3] * (R.reshape(3, 3).T @ cmd.vel[i])
+        fmax_block = 0.0
+        for j in range(sub):
+            if sched.t_s is not None:
+                k, d = sched.at(w.t)
+                w.ctl[HOLD].set_axis(INSERT_AXIS, k, d)
+            w.step()
+            block[j] = w.hold_joint_vel()
+            fmax_block = max(fmax_block, w.iface.force)
+            if t_snap is None and w.law.n_passed and not w.law.broken:
+                t_snap = w.t
+        sample = sensor.push(block)
+        # listening from the insertion phase on, settling included: with a short overtravel
+        # arm 2 reaches p2^(4) (phase 4) just as the latch gives, and that snap counts
+        gate = ds.phase >= 3
+        moved = float((w.ee_pos()[INSERT] - kf[INSERT][2]) @ w.u) if gate else 0.0
+        # The holding arm has converged to p1^(4) during the approach (DS, eq. 6 on its
+        # measured pose); it keeps that reference from hold_lock_mm before the planned
+        # contact on, so the insertion meets its impedance, not an integrator.
+        lock = moved >= (c.layout.approach_gap_mm - c.hold_lock_mm) * 1e-3
+        if gate and lock and not ds.stopped[HOLD]:
+            ds.stop(HOLD)
+        if gate and c.detector.gate == "approach":
+            gate = moved >= (c.layout.approach_gap_mm - c.detector.gate_mm) * 1e-3
+        p, event, step_s = det.step(w.t, sample, gate, t_snap)
+        if step_s:
+            det_lat.append(step_s)
+        if event:
+            gated_events.append(w.t)
+            if t_trigger is None:
+                detections.append(w.t)
+                if ctl.name == "vic":
+                    t_trigger = w.t
+                    sched.trigger(w.t)
+                    # motion termination: the DS stops commanding arm 2, so its impedance
+                    # equilibrium x_ref freezes (what a stopped velocity command means)
+                    ds.stop(INSERT)
+                    w.data.ctrl[act0[INSERT] : act0[INSERT] + 3] = 0.0
+                    t_end = min(t_end, w.t + c.settle_s)
+            else:
+                detections.append(w.t)
+        if w.law.broken:
+            t_end = min(t_end, w.t + 0.3)
+        log["t"].append(w.t)
+        log["pos"].append(w.data.xpos[bodies].copy())
+        log["quat"].append(w.data.xquat[bodies].copy())
+        log["force"].append(fmax_block)
+        log["K"].append(w.ctl[HOLD].K[INSERT_AXIS])
+        log["z"].append(cmd.z.copy())
+        log["err"].append(cmd.err.copy())
+        log["p"].append(p)
+        log["phase"].append(cmd.phase)
+        log["depth"].append(w.iface.depth if w.contact_on else np.nan)
+        log["gate"].append(gate)
+        log["xref"].append(float(x_ref[INSERT] @ w.u))
+        log["qd"].append(sample.copy())
+        if w.t >= t_end - 1e-9:
+            break
+    wall = time.perf_counter() - loop0
+    law = w.law
+    onset = t_snap
+    # a jam happens at the lead-in, before any latch force: pushed on, a jammed part may break
+    # later (``fractured``), but the jam is what failed (as in the synthesis)
+    if law.jammed:
+        outcome = "jam"
+    elif law.broken:
+        outcome = "fracture"
+    elif law.latched:
+        outcome = "success"
+    elif t_trigger is not None and onset is None:
+        outcome = "premature_halt"  # a false trigger stopped the insertion before the snap
+    else:
+        outcome = "no_engagement"
+    latency = None
+    false_trig = repeats = 0
+    for te in gated_events:
+        if onset is not None and onset <= te <= onset + c.detector.tolerance_s:
+            if latency is None:
+                latency = te - onset
+        elif latency is not None:
+            # the detector still on the same snap once its refractory time is over (VIC's
+            # softening arm moves): a repeat of a detected event, not a false trigger
+            repeats += 1
+        else:
+            false_trig += 1
+    t_arr = np.asarray(log["t"])
+    force = np.asarray(log["force"])
+    # what the detector would have fired on outside the insertion phase (the gate hid it):
+    # rising edges of p >= threshold during pick-up and transport
+    above = np.nan_to_num(np.asarray(log["p"], float), nan=0.0) >= det.threshold
+    closed = ~np.asarray(log["gate"], bool)
+    ungated = int(np.sum(above[1:] & ~above[:-1] & closed[1:])) if np.isfinite(det.threshold) else 0
+    # on the figure's grid, aligned at the snap-through (at the episode's end without one)
+    t_ref = onset if onset is not None else float(t_arr[-1])
+    in3 = np.where(np.asarray(log["phase"]) >= 3, force, np.nan)
+    aligned = np.interp(ALIGN_T + t_ref, t_arr, in3, left=np.nan, right=np.nan)
+    pre = force[t_arr <= onset] if onset is not None else force
+    post = force[t_arr > onset] if onset is not None else force[:0]
+    sim_s = float(w.t)
+    lat = np.asarray(det_lat) if det_lat else np.zeros(1)
+    metrics: dict[str, Any] = {
+        "trial": trial,
+        "part": c.part,
+        "controller": ctl.name,
+        "detector": c.detector.label,
+        "vic_schedule": c.vic.schedule,
+        "seed": c.seed,
+        "misalignment_mm": float(np.linalg.norm(lateral) * 1e3),
+        "depth_error_mm": float(along * 1e3),
+        "overtravel_mm": float(c.layout.overtravel_mm),
+        "f_peak_N": float(part.latches[0].f_peak_N),
+        "outcome": outcome,
+        "jam": law.jam_reason,
+        "fractured": law.broken,
+        "success": outcome == "success",
+        "F_max_N": float(law.f_max),
+        # the 100 Hz log's block maxima before / after the snap-through: which one sets F_max
+        "F_pre_snap_N": float(pre.max()) if pre.size else 0.0,
+        "F_post_snap_N": float(post.max()) if post.size else None,
+        "snap_s": onset,
+        "onset_label_s": law.onsets[0] if law.onsets else None,
+        "detected": latency is not None,
+        "latency_ms": None if latency is None else latency * 1e3,
+        "false_triggers": false_trig,
+        "repeat_alarms": repeats,
+        "alarms_outside_gate": ungated,
+        "trigger_s": t_trigger,
+        "eps_sync_mm": float(np.mean(sync_err) * 1e3) if sync_err else None,
+        "eps_dec_mm": float(np.mean(dec_err) * 1e3) if dec_err else None,
+        "t_phase3_s": t_phase3,
+        "sim_s": sim_s,
+        "wall_s": wall,  # the simulation loop only (real-time factor = sim_s / wall_s)
+        "setup_s": setup_s,
+        "rtf": sim_s / wall,
+        "det_step_p50_ms": float(np.percentile(lat, 50) * 1e3),
+        "det_step_p99_ms": float(np.percentile(lat, 99) * 1e3),
+    }
+    z = np.asarray(log["z"])
+    err = np.asarray(log["err"])
+    # normalised error: E_i over the longest segment of the current phase (arm 1's hold
+    # segment in phase 3 has zero length; its E_1 is how far the mate is pushed off p^(4))
+    seg = np.stack([np.linalg.norm(np.diff(k, axis=0), axis=1) for k in kf])  # [arm, 3]
+    phase = np.asarray(log["phase"])
+    seg_len = seg.max(axis=0)[np.clip(phase, 1, 3) - 1]
+    ep = Episode(
+        t=t_arr,
+        body_names=[w.model.body(b).name for b in bodies],
+        body_pos=np.asarray(log["pos"]),
+        body_quat=np.asarray(log["quat"]),
+        geoms=[w.geoms_of(b) for b in bodies],
+        contact_force=force,
+        stiffness=np.asarray(log["K"]),
+        phases=z,
+        detections=detections,
+        snap_times=[] if t_snap is None else [t_snap],
+        meta={
+            **metrics,
+            "perception_error_m": delta.tolist(),
+            "keyframes": [k.tolist() for k in kf],
+            "onset_labels_s": list(law.onsets),
+        },
+        series={
+            "p": np.asarray(log["p"], float),
+            "err_1": err[:, 0],
+            "err_2": err[:, 1],
+            "err_norm_1": err[:, 0] / seg_len,
+            "err_norm_2": err[:, 1] / seg_len,
+            "phase": phase.astype(float),
+            "depth_mm": np.asarray(log["depth"]) * 1e3,
+            "gate": np.asarray(log["gate"], float),
+            # arm 2's impedance reference along the insertion axis (frozen when it stops)
+            "xref_insert_mm": np.asarray(log["xref"]) * 1e3,
+            # what the detector was fed: the holding arm's measured joint velocities (rad/s)
+            **{f"joint_vel_{j}": np.asarray(log["qd"])[:, j] for j in range(n)},
+        },
+    )
+    return TrialResult(metrics, ep, aligned)
