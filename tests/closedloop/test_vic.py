@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from snapfit.sim.vic import StiffnessSchedule, VICParams, damping, plot_schedules, stiffness
+from snapfit.closedloop.figures import plot_schedules
+from snapfit.sim.vic import StiffnessSchedule, VICParams, damping, stiffness
 
 P = VICParams()
 

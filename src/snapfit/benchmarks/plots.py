@@ -17,6 +17,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from snapfit.benchmarks.tables import TableSpec  # noqa: E402
+from snapfit.dataset.atomic import save_figure_atomic
 
 # PNG metadata without the matplotlib version/date, so the same table gives the same bytes
 _META = {"Software": None}
@@ -30,12 +31,7 @@ def _num(v) -> float:
 
 
 def _save(fig, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.partial.png")
-    fig.savefig(tmp, dpi=120, bbox_inches="tight", metadata=_META)
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    return save_figure_atomic(fig, path, dpi=120, bbox_inches="tight", metadata=_META)
 
 
 def bars(spec: TableSpec, df: pd.DataFrame, path: Path, metric: str = "f1") -> Path | None:

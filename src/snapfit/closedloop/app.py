@@ -21,13 +21,12 @@ from omegaconf import DictConfig
 from snapfit.closedloop.config import TrialCfg, cfg_doc, load_conf, trial_cfg
 from snapfit.closedloop.detector import checkpoint_dir
 from snapfit.closedloop.episode import save_episode
-from snapfit.closedloop.figures import plot_ds, plot_forces, plot_overtravel
+from snapfit.closedloop.figures import plot_ds, plot_forces, plot_overtravel, plot_schedules
 from snapfit.closedloop.report import summarise, write_table
 from snapfit.closedloop.trial import run_trial
-from snapfit.dataset.atomic import write_text_atomic
+from snapfit.dataset.atomic import write_json_atomic, write_text_atomic
 from snapfit.provenance import git_sha
 from snapfit.sim.parts import PartSpec, part_from_dict
-from snapfit.sim.vic import plot_schedules
 
 
 def _run_one(c: TrialCfg, trial: int, ep_dir: Path | None) -> tuple[dict, np.ndarray]:
@@ -72,7 +71,7 @@ def run_job(
     rows = [r[0] for r in res]
     summary = summarise(rows)
     doc = {"summary": summary, "trials": rows, "config": _cfg_doc(c)}
-    write_text_atomic(out / "summary.json", json.dumps(doc, indent=1, default=_json_default) + "\n")
+    write_json_atomic(out / "summary.json", doc)
     np.save(out / "aligned_force.npy", np.stack([r[1] for r in res]))
     buf = io.StringIO()
     wr = csv.DictWriter(buf, fieldnames=list(rows[0]))
@@ -87,12 +86,6 @@ def run_job(
         plot_forces(out / "contact_force.png", [(title, traces, snapped, c.part_spec.break_N)])
         plot_schedules(out / "vic_schedule.png", c.vic)
     return summary
-
-
-def _json_default(x: Any) -> Any:
-    if isinstance(x, np.generic):
-        return x.item()
-    raise TypeError(type(x))
 
 
 def _cfg_doc(c: TrialCfg) -> dict[str, Any]:

@@ -23,6 +23,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from snapfit.dataset.atomic import replace_dir, to_json
 from snapfit.errors import SnapfitError
 
 EPISODE_FORMAT = "snapfit-episode/1"
@@ -121,14 +122,8 @@ def save_episode(ep: Episode, path: str | Path) -> Path:
         "series": sorted(ep.series),
         "meta": ep.meta,
     }
-    (tmp / "episode.json").write_text(json.dumps(_jsonable(doc), indent=1, sort_keys=True) + "\n")
-    if path.exists():
-        old = path.with_name(f".{path.name}.{os.getpid()}.old")
-        os.replace(path, old)
-        os.replace(tmp, path)
-        shutil.rmtree(old)
-    else:
-        os.replace(tmp, path)
+    (tmp / "episode.json").write_text(to_json(_jsonable(doc)))
+    replace_dir(tmp, path)
     return path
 
 

@@ -12,6 +12,7 @@ from snapfit.closedloop.episode import Episode
 from snapfit.closedloop.trial import ALIGN_T
 from snapfit.dataset.atomic import save_figure_atomic
 from snapfit.sim.parts import PartSpec
+from snapfit.sim.vic import VICParams, damping, stiffness
 
 
 def _plt():
@@ -130,3 +131,29 @@ def plot_ds(path: Path, ep: Episode) -> None:
     a1.set_title(f"DS coordination ({ep.meta['controller']}, trial {ep.meta['trial']})", fontsize=9)
     fig.tight_layout()
     save_figure_atomic(fig, path)
+
+
+def plot_schedules(path: Path, p: VICParams, t_s: float = 0.2, t_end: float = 1.0) -> Path:
+    """PNG of K(t) and D(t) for both schedules (the printed-vs-intended difference)."""
+    plt = _plt()
+    t = np.linspace(0.0, t_end, 1001)
+    fig, (ax_k, ax_d) = plt.subplots(2, 1, figsize=(6.4, 5.2), sharex=True)
+    for sched, style in (("intended", "-"), ("printed", "--")):
+        q = VICParams(p.k0, p.kf, p.lam, p.alpha, sched)
+        k = stiffness(t, t_s, q)
+        ax_k.plot(t, k, style, lw=2, label=f"{sched}")
+        ax_d.plot(t, damping(k, q.alpha), style, lw=2, label=f"{sched}")
+    for ax in (ax_k, ax_d):
+        ax.axvline(t_s, color="k", lw=0.8, ls=":")
+        ax.grid(alpha=0.3)
+    ax_k.set_ylabel("K insertion axis (N/m)")
+    ax_d.set_ylabel("D = alpha sqrt(K) (N s/m)")
+    ax_d.set_xlabel("time (s); dotted: first detection t_s")
+    ax_k.set_title(
+        f"VIC schedule: K0={p.k0:g}, Kf={p.kf:g} N/m, lambda={p.lam:g}/s\n"
+        "intended Kf+(K0-Kf)e^{-l(t-ts)} vs printed K0+(Kf-K0)e^{-l(t-ts)}",
+        fontsize=9,
+    )
+    ax_k.legend()
+    fig.tight_layout()
+    return save_figure_atomic(fig, Path(path))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 from pathlib import Path
 from typing import Any
 
@@ -36,8 +37,30 @@ def write_bytes_atomic(path: Path, payload: bytes) -> None:
     replace_into(tmp, path)
 
 
+def _json_default(x: Any) -> Any:
+    """numpy scalars as numbers; anything else JSON cannot hold (a Path ...) as its str."""
+    item = getattr(x, "item", None)
+    return item() if callable(item) else str(x)
+
+
+def to_json(obj: Any) -> str:
+    """snapfit's one JSON format (info.json, metrics.json, summary.json ...)."""
+    return json.dumps(obj, indent=2, sort_keys=True, default=_json_default) + "\n"
+
+
 def write_json_atomic(path: Path, obj: Any) -> None:
-    write_bytes_atomic(path, (json.dumps(obj, indent=2, sort_keys=True) + "\n").encode())
+    write_bytes_atomic(path, to_json(obj).encode())
+
+
+def replace_dir(src: Path, dst: Path) -> None:
+    """Move a finished directory into place; an old one is swapped out, then removed."""
+    if dst.exists():
+        old = dst.with_name(f".{dst.name}.old-{os.getpid()}")
+        os.replace(dst, old)
+        os.replace(src, dst)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.replace(src, dst)
 
 
 def sha256_file(path: Path, bufsize: int = 1 << 20) -> str:
@@ -52,12 +75,13 @@ def write_text_atomic(path: Path, text: str) -> None:
     write_bytes_atomic(path, text.encode())
 
 
-def save_figure_atomic(fig: Any, path: Path, dpi: int = 110) -> Path:
-    """A matplotlib figure as a PNG (closed afterwards), renamed into place."""
+def save_figure_atomic(fig: Any, path: Path, **savefig: Any) -> Path:
+    """A matplotlib figure as a PNG, renamed into place, then closed."""
     import matplotlib.pyplot as plt
 
+    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.partial.png")  # savefig wants the suffix
-    fig.savefig(tmp, dpi=dpi)
+    fig.savefig(tmp, **{"dpi": 110, "format": "png", **savefig})
     plt.close(fig)
     replace_into(tmp, path)
     return path

@@ -10,24 +10,19 @@ Works on any snapfit/1 dataset with snap labels (synthetic or ingested).
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 from omegaconf import DictConfig
 
-from snapfit.dataset.atomic import temp_sibling
+from snapfit.dataset.atomic import save_figure_atomic
 from snapfit.dataset.reader import open_dataset
 from snapfit.dataset.schema import MODALITIES
 from snapfit.errors import SnapfitError
 
 
 def _save(fig, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = temp_sibling(path)
-    fig.savefig(tmp, dpi=110, format="png", metadata={"Software": None})
-    os.replace(tmp, path)
-    return path
+    return save_figure_atomic(fig, path, metadata={"Software": None})
 
 
 def _first_success(ds, part: str | None = None):

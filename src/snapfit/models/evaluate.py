@@ -73,10 +73,11 @@ def main(cfg: Any) -> dict[str, Any]:
 
     from omegaconf import OmegaConf
 
+    from snapfit.dataset.atomic import write_json_atomic
     from snapfit.loaders import Protocol, SplitSpec, build_windows, split_trials
     from snapfit.loaders import open as open_dataset
     from snapfit.models import load
-    from snapfit.models.train import _clean, summary_line, write_json_atomic
+    from snapfit.models.results import strict_json, summary_line
 
     det = load(str(cfg.checkpoint))
     ds = open_dataset(str(cfg.dataset))
@@ -95,7 +96,7 @@ def main(cfg: Any) -> dict[str, Any]:
     result = evaluate(det, test, event, ds.sample_rate_hz)
     result["config"] = OmegaConf.to_container(cfg, resolve=True)
     result["model"] = {"name": det.name, "hparams": det.hparams, "channels": det.channels}
-    result = _clean(result)
+    result = strict_json(result)
     print(f"{det.name} on {cfg.dataset} ({cfg.subset}): {summary_line(result)}")
     if cfg.get("out"):
         out = Path(str(cfg.out))

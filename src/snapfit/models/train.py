@@ -7,7 +7,6 @@ job; ``main(cfg)`` is the CLI command. Outputs (written to temp names, then rena
 
 from __future__ import annotations
 
-import json
 import os
 import platform
 import shutil
@@ -17,12 +16,14 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
+from snapfit.dataset.atomic import replace_dir, write_json_atomic
 from snapfit.errors import SnapfitError
 from snapfit.loaders import Protocol, SplitSpec, build_windows, split_trials
 from snapfit.loaders import open as open_dataset
 from snapfit.models import get
 from snapfit.models.base import TrainConfig
 from snapfit.models.evaluate import evaluate
+from snapfit.models.results import strict_json, summary_line
 
 
 def _node(cfg: Any, key: str) -> dict[str, Any]:
@@ -72,33 +73,6 @@ def prepare(cfg: Any) -> dict[str, Any]:
     }
 
 
-def _write_atomic_dir(src: Path, dst: Path) -> None:
-    if dst.exists():
-        old = dst.with_name(f".{dst.name}.old-{os.getpid()}")
-        os.replace(dst, old)
-        os.replace(src, dst)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        os.replace(src, dst)
-
-
-def write_json_atomic(path: Path, obj: Any) -> None:
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(json.dumps(obj, indent=1, default=str, allow_nan=False))
-    os.replace(tmp, path)
-
-
-def _clean(obj: Any) -> Any:
-    """NaN/inf -> None so metrics.json is strict JSON."""
-    if isinstance(obj, float):
-        return obj if obj == obj and abs(obj) != float("inf") else None
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_clean(v) for v in obj]
-    return obj
-
-
 def run(cfg: Any, out_dir: Path) -> dict[str, Any]:
     """Train and evaluate one configuration; write metrics.json + checkpoint/ in out_dir."""
     cfg = as_config(cfg)
@@ -139,23 +113,14 @@ def run(cfg: Any, out_dir: Path) -> dict[str, Any]:
         host=platform.node(),
         load_avg=list(os.getloadavg()),
     )
-    result = _clean(result)
+    result = strict_json(result)
     out_dir.mkdir(parents=True, exist_ok=True)
     tmp_ck = out_dir / f".checkpoint.tmp-{os.getpid()}"
     shutil.rmtree(tmp_ck, ignore_errors=True)
     det.save(tmp_ck)
-    _write_atomic_dir(tmp_ck, out_dir / "checkpoint")
+    replace_dir(tmp_ck, out_dir / "checkpoint")
     write_json_atomic(out_dir / "metrics.json", result)
     return result
-
-
-def summary_line(result: dict[str, Any]) -> str:
-    w, e = result["window"], result["event"]
-    return (
-        f"F1 {w['f1']:.4f}  acc {w['accuracy']:.4f}  P {w['precision']:.4f}  R {w['recall']:.4f}  "
-        f"TP {w['tp']} TN {w['tn']} FP {w['fp']} FN {w['fn']}  tau {w['threshold']:.3f}  |  "
-        f"events {e['trials_detected']} trials, {e['false_alarms_per_min']:.2f} FA/min"
-    )
 
 
 def main(cfg: DictConfig) -> dict[str, Any]:

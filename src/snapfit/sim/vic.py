@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -77,39 +76,3 @@ class StiffnessSchedule:
             else:
                 k = self.p.k0 + (self.p.kf - self.p.k0) * dec
         return k, self.p.alpha * math.sqrt(k)
-
-
-def plot_schedules(path: Path, p: VICParams, t_s: float = 0.2, t_end: float = 1.0) -> Path:
-    """PNG of K(t) and D(t) for both schedules (the printed-vs-intended difference)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    t = np.linspace(0.0, t_end, 1001)
-    fig, (ax_k, ax_d) = plt.subplots(2, 1, figsize=(6.4, 5.2), sharex=True)
-    for sched, style in (("intended", "-"), ("printed", "--")):
-        q = VICParams(p.k0, p.kf, p.lam, p.alpha, sched)
-        k = stiffness(t, t_s, q)
-        ax_k.plot(t, k, style, lw=2, label=f"{sched}")
-        ax_d.plot(t, damping(k, q.alpha), style, lw=2, label=f"{sched}")
-    for ax in (ax_k, ax_d):
-        ax.axvline(t_s, color="k", lw=0.8, ls=":")
-        ax.grid(alpha=0.3)
-    ax_k.set_ylabel("K insertion axis (N/m)")
-    ax_d.set_ylabel("D = alpha sqrt(K) (N s/m)")
-    ax_d.set_xlabel("time (s); dotted: first detection t_s")
-    ax_k.set_title(
-        f"VIC schedule: K0={p.k0:g}, Kf={p.kf:g} N/m, lambda={p.lam:g}/s\n"
-        "intended Kf+(K0-Kf)e^{-l(t-ts)} vs printed K0+(Kf-K0)e^{-l(t-ts)}",
-        fontsize=9,
-    )
-    ax_k.legend()
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.partial.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    tmp.replace(path)
-    return path
