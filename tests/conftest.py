@@ -10,6 +10,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 from snapfit.dataset import write_dataset  # noqa: E402
+from snapfit.schemas import register  # noqa: E402
 from trialgen import channels, fixture_trials  # noqa: E402
 
 
@@ -19,3 +20,6 @@ def tiny_dataset(tmp_path: Path) -> Path:
     path = tmp_path / "ds"
     write_dataset(path, fixture_trials(12), channels(), trials_per_file=5)
     return path
+
+
+register()  # tests compose configs themselves (initialize_config_module): every schema

@@ -15,6 +15,8 @@ from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from snapfit.errors import SnapfitError
+from snapfit.schemas import register
+from snapfit.structured import check
 
 CONF_MODULE = "snapfit.conf"
 EXIT_USAGE = 2
@@ -52,11 +54,16 @@ def check_overrides(config: str, overrides: list[str]) -> DictConfig:
     """Compose the config the way the app will; raise SnapfitError on a bad override."""
     hydra_args = [a for a in overrides if not a.startswith("-")]
     multirun = bool({"-m", "--multirun"}.intersection(overrides))
+    register(config)
     try:
         concrete = _first_of_sweeps(hydra_args, multirun)
         GlobalHydra.instance().clear()
         with initialize_config_module(CONF_MODULE, version_base="1.3"):
-            return compose(config, overrides=concrete, return_hydra_config=True)
+            cfg = compose(config, overrides=concrete, return_hydra_config=True)
+        check(cfg)  # keys the schemas do not declare, ranges: still before any work
+        return cfg
+    except SnapfitError as e:
+        raise SnapfitError(f"bad override for `{config}`: {e}") from None
     except (HydraException, OmegaConfBaseException, ValueError) as e:
         raise SnapfitError(f"bad override for `{config}`: {_one_line(e)}") from None
     finally:
@@ -91,6 +98,7 @@ def run_command(name: str, config: str, resolve: Callable[[], Callable], argv: l
             check_overrides(config, argv)
         except SnapfitError as e:
             fail(str(e))
+    register(config)
     fn = resolve()
 
     @hydra.main(config_path="pkg://snapfit.conf", config_name=config, version_base="1.3")

@@ -1,23 +1,29 @@
-"""The structured configs (hydra ConfigStore) that ``conf/*.yaml`` name in their defaults.
+"""Which structured configs (hydra ConfigStore) each primary config composes with.
 
-Registered when ``snapfit.conf`` is imported (hydra imports it to read the YAML), so every
-composition (the CLI, tests, ``initialize_config_module``) is typed the same way. Each
-schema is a dataclass in the package that owns the values; this module only names them.
+Each schema is a dataclass in the package that owns the values, registered by that
+module's ``store()``; this module only says which modules a command needs, so that
+``snapfit validate`` never imports torch. ``snapfit.app`` calls ``register(config)``
+before composing; code that composes a config itself calls it too (tests: all).
 """
 
 from __future__ import annotations
 
-from hydra.core.config_store import ConfigStore
+import importlib
 
-_done = False
+NEEDS: dict[str, tuple[str, ...]] = {
+    "closedloop": ("snapfit.closedloop.config",),
+    "train": ("snapfit.loaders.config", "snapfit.models.config"),
+    "eval": ("snapfit.loaders.config", "snapfit.models.config"),
+    "bench": ("snapfit.loaders.config", "snapfit.models.config"),
+    "synth": ("snapfit.synth.config",),
+}
+_done: set[str] = set()
 
 
-def register() -> None:
-    global _done
-    if _done:
-        return
-    from snapfit.closedloop.config import ClosedLoopConf
-
-    cs = ConfigStore.instance()
-    cs.store(name="closedloop_schema", node=ClosedLoopConf)
-    _done = True
+def register(config: str | None = None) -> None:
+    """Store the schemas ``config`` composes with (every schema for None)."""
+    mods = NEEDS.get(config, ()) if config else sorted({m for ms in NEEDS.values() for m in ms})
+    for m in mods:
+        if m not in _done:
+            importlib.import_module(m).store()
+            _done.add(m)

@@ -194,3 +194,10 @@ def trial_cfg(cfg: DictConfig | ClosedLoopConf) -> TrialCfg:
 def cfg_doc(c: TrialCfg) -> dict[str, Any]:
     """The resolved trial config (the part constants it ran with included)."""
     return asdict(c)
+
+
+def store() -> None:
+    """Register this schema in hydra's ConfigStore (``snapfit.schemas`` calls it)."""
+    from hydra.core.config_store import ConfigStore
+
+    ConfigStore.instance().store(name="closedloop_schema", node=ClosedLoopConf)

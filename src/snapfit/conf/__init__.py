@@ -1,6 +1,1 @@
-"""Hydra config groups. Importing this package registers the structured schemas the YAML
-files name in their defaults lists (``snapfit.schemas``)."""
-
-from snapfit.schemas import register
-
-register()
+"""Hydra config groups (YAML). Their structured schemas: ``snapfit.schemas``."""

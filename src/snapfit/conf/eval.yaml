@@ -1,6 +1,7 @@
 # snapfit eval checkpoint=DIR dataset=DIR [split=...] [subset=test] [protocol=...] [out=FILE.json]
 defaults:
   - _base
+  - eval_schema           # snapfit/models/config.py EvalConf: typed, range-checked
   - _self_
   - split: random
   - protocol: null     # null: the protocol the checkpoint was trained with
@@ -11,7 +12,4 @@ subset: test          # which part of the split to evaluate: train | val | test
 seed: 0               # negative subsampling of the segmented protocol
 out: null             # optional metrics JSON path
 
-event:
-  tolerance_s: 0.5
-  early_s: 0.05
-  refractory_s: 1.0
+# event.* (tolerance_s, early_s, refractory_s): snapfit/models/config.py EventCfg

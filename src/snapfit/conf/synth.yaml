@@ -1,6 +1,7 @@
 # snapfit synth out=DIR [preset=tiny|quick|paper] [robot=heal] [role=hold] [n_trials=...]
 defaults:
   - _base
+  - synth_schema             # snapfit/synth/config.py: types and ranges of every key below
   - _self_
   - robot: fr3
   - sensor: default

@@ -11,40 +11,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
-
 import numpy as np
 import pandas as pd
 import pyarrow as pa
 
 from snapfit.dataset.store import assign_splits
 from snapfit.errors import SnapfitError
-
-KINDS = ("random", "kfold", "lopo", "cross_robot")
-
-
-@dataclass(frozen=True)
-class SplitSpec:
-    name: str = "random"
-    seed: int | None = None
-    k: int = 5
-    fold: int = 0
-    part: str | None = None
-    train_robot: str = "fr3"
-    test_robot: str = "heal"
-    val_fraction: float = 0.1
-
-    @classmethod
-    def from_config(cls, node: Any) -> SplitSpec:
-        d = dict(node)
-        unknown = sorted(set(d) - set(cls.__dataclass_fields__))
-        if unknown:
-            raise SnapfitError(f"unknown split keys {unknown}")
-        spec = cls(**d)
-        if spec.name not in KINDS:
-            raise SnapfitError(f"unknown split {spec.name!r} (choose from {KINDS})")
-        return spec
+from snapfit.loaders.config import KINDS, SplitSpec  # noqa: F401  (defined there, used here)
 
 
 def _per_part_permutation(trials: pd.DataFrame, seed: int) -> list[np.ndarray]:

@@ -31,42 +31,7 @@ import pandas as pd
 from numpy.lib.stride_tricks import sliding_window_view
 
 from snapfit.errors import SnapfitError
-
-PROTOCOLS = ("segmented", "streaming")
-
-
-@dataclass(frozen=True)
-class Protocol:
-    """How windows are cut and labelled. Times in seconds, converted with the sample rate."""
-
-    name: str = "segmented"
-    window: int = 50  # T samples (500 ms at 100 Hz, the paper's)
-    # segmented
-    pre_s: float = 0.05  # samples before onset a positive must include
-    transient_s: float = 0.25  # samples after onset a positive must include
-    pos_stride: int = 2
-    neg_stride: int = 1
-    guard_s: float = 0.1  # clearance of negatives from any transient
-    neg_per_trial: int | None = None
-    # streaming
-    lag_min_s: float = 0.0
-    lag_max_s: float = 0.25
-    stride: int = 1
-
-    def __post_init__(self) -> None:
-        if self.name not in PROTOCOLS:
-            raise SnapfitError(f"unknown protocol {self.name!r} (choose from {PROTOCOLS})")
-        if self.window < 4:
-            raise SnapfitError(f"window must be at least 4 samples, got {self.window}")
-
-    @classmethod
-    def from_config(cls, node: Any) -> Protocol:
-        d = dict(node)
-        known = set(cls.__dataclass_fields__)
-        unknown = sorted(set(d) - known)
-        if unknown:
-            raise SnapfitError(f"unknown protocol keys {unknown} (known: {sorted(known)})")
-        return cls(**d)
+from snapfit.loaders.config import PROTOCOLS, Protocol  # noqa: F401  (defined there, used here)
 
 
 def onset_rows(snap_times: Any, rate_hz: float) -> np.ndarray:

@@ -12,7 +12,6 @@ import json
 import pickle  # only for the exception type weights_only loading raises
 import time
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -24,33 +23,10 @@ from snapfit.errors import SnapfitError
 from snapfit.loaders.normalize import Normalizer
 from snapfit.loaders.windows import WindowSet
 from snapfit.models.calibration import sweep_threshold
+from snapfit.models.config import TrainConfig  # noqa: F401  (defined there, re-exported)
 from snapfit.models.focal import focal_loss
 
 CHECKPOINT_FORMAT = "snapfit-model/1"
-
-
-@dataclass
-class TrainConfig:
-    epochs: int = 60
-    batch_size: int = 64
-    lr: float = 1e-3
-    patience: int = 10  # epochs without a better validation F1 before stopping
-    seed: int = 0
-    threads: int = 1
-    focal_alpha: float = 0.25
-    focal_gamma: float = 2.0
-    max_windows: int | None = None  # cap on training windows (negatives thinned)
-    progress: bool = True
-    eval_batch: int = 1024
-
-    @classmethod
-    def from_config(cls, node: Any) -> TrainConfig:
-        d = dict(node or {})
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(d) - known)
-        if unknown:
-            raise SnapfitError(f"unknown train keys {unknown} (known: {sorted(known)})")
-        return cls(**d)
 
 
 def focal_loss_np(p: np.ndarray, y: np.ndarray, alpha: float, gamma: float) -> float:

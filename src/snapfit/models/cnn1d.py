@@ -14,6 +14,7 @@ import torch
 from torch import nn
 
 from snapfit.models.base import TorchDetector
+from snapfit.models.config import CNN1DParams, hparam_defaults
 
 
 class CNN1DModule(nn.Module):
@@ -43,7 +44,7 @@ class CNN1DModule(nn.Module):
 
 class CNN1D(TorchDetector):
     name: ClassVar[str] = "cnn1d"
-    defaults: ClassVar[dict[str, Any]] = {"width": 32, "kernel": 5, "head": 32, "dropout": 0.2}
+    defaults: ClassVar[dict[str, Any]] = hparam_defaults(CNN1DParams)
 
     def build(self) -> nn.Module:
         return CNN1DModule(len(self.channels), **self.hparams)

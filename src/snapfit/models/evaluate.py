@@ -11,7 +11,9 @@ from numpy.lib.stride_tricks import sliding_window_view
 from snapfit.errors import SnapfitError
 from snapfit.loaders.windows import WindowSet, onset_rows
 from snapfit.models.base import Detector
+from snapfit.models.config import EventCfg
 from snapfit.models.metrics import TrialEvents, detect_events, event_metrics, window_metrics
+from snapfit.structured import from_node
 
 
 def stream_probabilities(det: Detector, x: np.ndarray, batch: int = 4096) -> np.ndarray:
@@ -37,9 +39,8 @@ def evaluate(det: Detector, test: WindowSet, event_cfg: Any, rate_hz: float) -> 
     p = det.predict_set(test)
     window = window_metrics(test.labels, p, det.threshold)
     t1 = time.perf_counter()
-    ev = dict(event_cfg or {})
-    tol, early = float(ev.get("tolerance_s", 0.5)), float(ev.get("early_s", 0.05))
-    refr = float(ev.get("refractory_s", 1.0))
+    ev = from_node(EventCfg, event_cfg, "event")
+    tol, early, refr = ev.tolerance_s, ev.early_s, ev.refractory_s
     trials = []
     meta = test.trials.set_index("trial_id", drop=False)
     for tid in sorted(test.trial_rows):

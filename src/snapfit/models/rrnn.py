@@ -17,6 +17,7 @@ import torch
 from torch import nn
 
 from snapfit.models.base import TorchDetector
+from snapfit.models.config import RRNNParams, hparam_defaults
 
 
 class RRNNModule(nn.Module):
@@ -39,7 +40,7 @@ class RRNNModule(nn.Module):
 
 class RRNN(TorchDetector):
     name: ClassVar[str] = "rrnn"
-    defaults: ClassVar[dict[str, Any]] = {"width": 64, "layers": 3, "head": 64, "dropout": 0.2}
+    defaults: ClassVar[dict[str, Any]] = hparam_defaults(RRNNParams)
 
     def build(self) -> nn.Module:
         return RRNNModule(len(self.channels), **self.hparams)

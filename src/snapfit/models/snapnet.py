@@ -28,6 +28,7 @@ from torch import nn
 
 from snapfit.errors import SnapfitError
 from snapfit.models.base import Streamer, TorchDetector
+from snapfit.models.config import SnapNetParams, hparam_defaults
 
 
 class SnapNetModule(nn.Module):
@@ -86,14 +87,7 @@ class SnapNetModule(nn.Module):
 class SnapNet(TorchDetector):
     name: ClassVar[str] = "snapnet"
     variant: ClassVar[dict[str, bool]] = {}
-    defaults: ClassVar[dict[str, Any]] = {
-        "d_c": 32,
-        "kernel": 3,
-        "d_h": 32,
-        "d_att": 32,
-        "head": 64,
-        "dropout": 0.2,
-    }
+    defaults: ClassVar[dict[str, Any]] = hparam_defaults(SnapNetParams)
 
     def build(self) -> nn.Module:
         return SnapNetModule(**self.hparams, **self.variant)

@@ -28,6 +28,7 @@ import numpy as np
 from snapfit.errors import SnapfitError
 from snapfit.loaders.windows import WindowSet
 from snapfit.models.base import Detector, TrainConfig
+from snapfit.models.config import SVMParams, hparam_defaults
 
 N_FEATURES = 14
 
@@ -81,7 +82,7 @@ def stratified_subset(labels: np.ndarray, max_n: int, seed: int) -> np.ndarray:
 
 class SVMDetector(Detector):
     name: ClassVar[str] = "svm"
-    defaults: ClassVar[dict[str, Any]] = {"C": 1.0, "gamma": "scale", "max_train": 6000}
+    defaults: ClassVar[dict[str, Any]] = hparam_defaults(SVMParams)
 
     def _fit_normed(
         self, train: WindowSet, val: WindowSet, cfg: TrainConfig, test: WindowSet | None

@@ -59,6 +59,9 @@ def _defaults() -> dict[str, Any]:
     from hydra import compose, initialize_config_module
     from hydra.core.global_hydra import GlobalHydra
 
+    from snapfit.synth.config import store
+
+    store()  # the schema conf/synth.yaml names
     GlobalHydra.instance().clear()
     try:
         with initialize_config_module("snapfit.conf", version_base="1.3"):

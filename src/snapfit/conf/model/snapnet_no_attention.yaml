@@ -1,8 +1,7 @@
 # SnapNet ablation (paper Table V): no_attention
+# Hyper-parameters and their sources: snapfit/models/config.py (SnapNetParams);
+# override any of them here or on the command line (model.d_h=64), typed and range-checked.
+defaults:
+  - snapnet_schema
+  - _self_
 name: snapnet_no_attention
-d_c: 32       # conv channels (1 -> 32)
-kernel: 3     # conv kernel k
-d_h: 32       # GRU width
-d_att: 32     # attention projection width
-head: 64      # head 32 -> 64 -> 1
-dropout: 0.2

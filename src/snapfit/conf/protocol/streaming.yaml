@@ -1,6 +1,6 @@
 # every window at stride 1; positive iff lag_min_s <= (window end - onset) <= lag_max_s
+# values and sources: snapfit/loaders/config.py Protocol (this option changes only `name`)
+defaults:
+  - protocol_schema
+  - _self_
 name: streaming
-window: 50
-lag_min_s: 0.0
-lag_max_s: 0.25     # the onset lies in the window's most recent 250 ms
-stride: 1

@@ -1,6 +1,7 @@
 # train/val on one robot, test on the other (FR3-like -> Heal-like)
+# defaults of every key: snapfit/loaders/config.py SplitSpec
+defaults:
+  - split_schema
+  - _self_
 name: cross_robot
-train_robot: fr3
-test_robot: heal
 seed: 0
-val_fraction: 0.1

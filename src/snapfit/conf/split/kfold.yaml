@@ -1,6 +1,7 @@
 # k folds by trial, stratified by part; test = fold `fold`, val = 10% of the rest
+# defaults of every key: snapfit/loaders/config.py SplitSpec
+defaults:
+  - split_schema
+  - _self_
 name: kfold
-k: 5
-fold: 0
 seed: 0
-val_fraction: 0.1

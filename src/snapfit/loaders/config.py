@@ -1,0 +1,88 @@
+"""The loaders' structured configs: how windows are cut (``Protocol``, conf/protocol/*) and
+how trials are split (``SplitSpec``, conf/split/*). The dataclass defaults are the values;
+a group option states only what it changes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from snapfit.errors import SnapfitError
+from snapfit.structured import from_node
+
+PROTOCOLS = ("segmented", "streaming")
+
+
+@dataclass  # not frozen: also the hydra schema of the protocol group
+class Protocol:
+    """How windows are cut and labelled. Times in seconds, converted with the sample rate."""
+
+    name: str = "segmented"
+    window: int = 50  # T samples (500 ms at 100 Hz, the paper's)
+    # segmented
+    pre_s: float = 0.05  # samples before onset a positive must include
+    transient_s: float = 0.25  # samples after onset a positive must include
+    pos_stride: int = 2
+    neg_stride: int = 1
+    guard_s: float = 0.1  # clearance of negatives from any transient
+    neg_per_trial: int | None = None
+    # streaming
+    lag_min_s: float = 0.0
+    lag_max_s: float = 0.25
+    stride: int = 1
+
+    def __post_init__(self) -> None:
+        if self.name not in PROTOCOLS:
+            raise SnapfitError(f"unknown protocol {self.name!r} (choose from {PROTOCOLS})")
+        if self.window < 4:
+            raise SnapfitError(f"window must be at least 4 samples, got {self.window}")
+        for k in ("pos_stride", "neg_stride", "stride"):
+            if getattr(self, k) < 1:
+                raise SnapfitError(f"protocol.{k} must be >= 1, got {getattr(self, k)}")
+        for k in ("pre_s", "transient_s", "guard_s", "lag_min_s", "lag_max_s"):
+            if getattr(self, k) < 0:
+                raise SnapfitError(f"protocol.{k} must be >= 0, got {getattr(self, k)}")
+        if self.lag_max_s < self.lag_min_s:
+            raise SnapfitError("protocol.lag_max_s must not be below lag_min_s")
+
+    @classmethod
+    def from_config(cls, node: Any) -> Protocol:
+        return from_node(cls, node, "protocol")
+
+
+KINDS = ("random", "kfold", "lopo", "cross_robot")
+
+
+@dataclass  # not frozen: also the hydra schema of the split group
+class SplitSpec:
+    name: str = "random"
+    seed: int | None = None
+    k: int = 5
+    fold: int = 0
+    part: str | None = None
+    train_robot: str = "fr3"
+    test_robot: str = "heal"
+    val_fraction: float = 0.1
+
+    def __post_init__(self) -> None:
+        if self.name not in KINDS:
+            raise SnapfitError(f"unknown split {self.name!r} (choose from {KINDS})")
+        if self.k < 2 or not 0 <= self.fold < self.k:
+            raise SnapfitError(
+                f"split needs k >= 2 and 0 <= fold < k, got k={self.k}, fold={self.fold}"
+            )
+        if not 0.0 < self.val_fraction < 1.0:
+            raise SnapfitError(f"split.val_fraction must be in (0, 1), got {self.val_fraction}")
+
+    @classmethod
+    def from_config(cls, node: Any) -> SplitSpec:
+        return from_node(cls, node, "split")
+
+
+def store() -> None:
+    """Register the group schemas in hydra's ConfigStore (``snapfit.schemas`` calls it)."""
+    from hydra.core.config_store import ConfigStore
+
+    cs = ConfigStore.instance()
+    cs.store(group="protocol", name="protocol_schema", node=Protocol)
+    cs.store(group="split", name="split_schema", node=SplitSpec)

@@ -1,0 +1,179 @@
+"""The model zoo's structured configs: training (``train.*``), event scoring (``event.*``),
+evaluation (``snapfit eval``) and each model's hyper-parameters (conf/model/*).
+
+The dataclass defaults are the values: ``conf/train.yaml``, ``conf/eval.yaml`` and the
+model options do not repeat them, and a model class takes its ``defaults`` from here.
+Types are checked when hydra composes; ranges in ``__post_init__`` (``snapfit.structured``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+from omegaconf import MISSING
+
+from snapfit.errors import SnapfitError
+from snapfit.structured import from_node
+
+
+def _at_least(owner: str, low: float, **values: float | None) -> None:
+    for k, v in values.items():
+        if v is not None and v < low:
+            raise SnapfitError(f"{owner}.{k} must be >= {low:g}, got {v}")
+
+
+@dataclass
+class TrainConfig:
+    epochs: int = 60  # paper: 500, converged by ~30; early stopping ends runs sooner
+    batch_size: int = 64  # paper
+    lr: float = 1e-3  # paper (Adam)
+    patience: int = 10  # epochs without a better validation F1 before stopping
+    seed: int = 0
+    threads: int = 1
+    focal_alpha: float = 0.25  # paper
+    focal_gamma: float = 2.0  # paper
+    max_windows: int | None = None  # cap on training windows (keeps positives, thins negatives)
+    progress: bool = True
+    eval_batch: int = 1024
+
+    def __post_init__(self) -> None:
+        _at_least("train", 1, epochs=self.epochs, batch_size=self.batch_size)
+        _at_least("train", 1, threads=self.threads, eval_batch=self.eval_batch)
+        _at_least("train", 1, max_windows=self.max_windows)
+        _at_least("train", 0, patience=self.patience, focal_gamma=self.focal_gamma)
+        if not self.lr > 0:
+            raise SnapfitError(f"train.lr must be > 0, got {self.lr}")
+        if not 0.0 <= self.focal_alpha <= 1.0:
+            raise SnapfitError(f"train.focal_alpha must be in [0, 1], got {self.focal_alpha}")
+
+    @classmethod
+    def from_config(cls, node: Any) -> TrainConfig:
+        return from_node(cls, node, "train")
+
+
+@dataclass
+class EventCfg:
+    """Event metrics (streaming every test trial at stride 1)."""
+
+    tolerance_s: float = 0.5  # an onset counts as detected by an event within this time after it
+    early_s: float = 0.05  # ... or this much before it (annotation jitter)
+    refractory_s: float = 1.0  # no second event within this time
+
+    def __post_init__(self) -> None:
+        _at_least("event", 0, tolerance_s=self.tolerance_s, early_s=self.early_s)
+        _at_least("event", 0, refractory_s=self.refractory_s)
+
+
+SUBSETS = ("train", "val", "test")
+
+
+@dataclass
+class EvalConf:
+    """Schema of ``conf/eval.yaml`` (its groups split/protocol are typed by their own)."""
+
+    checkpoint: str = MISSING
+    dataset: str = MISSING
+    subset: str = "test"  # which part of the split to evaluate: train | val | test
+    seed: int = 0  # negative subsampling of the segmented protocol
+    out: str | None = None  # optional metrics JSON path
+    event: EventCfg = dataclasses.field(default_factory=EventCfg)
+    split: Any = None
+    protocol: Any = None  # null: the protocol the checkpoint was trained with
+
+    def __post_init__(self) -> None:
+        if self.subset not in SUBSETS:
+            raise SnapfitError(f"subset must be one of {', '.join(SUBSETS)}, got {self.subset!r}")
+
+
+# -- hyper-parameters, one dataclass per architecture (conf/model/<name>.yaml names it) -----
+def _check_model(p: Any) -> None:
+    for f in dataclasses.fields(p):
+        v = getattr(p, f.name)
+        if f.name == "dropout" and not 0.0 <= v < 1.0:
+            raise SnapfitError(f"model.dropout must be in [0, 1), got {v}")
+        if f.type == "int" and v < 1:
+            raise SnapfitError(f"model.{f.name} must be >= 1, got {v}")
+
+
+@dataclass
+class CNN1DParams:
+    """The common 1D-CNN of the sensor benchmark (paper Table III); layer sizes are ours."""
+
+    name: str = MISSING
+    width: int = 32
+    kernel: int = 5
+    head: int = 32
+    dropout: float = 0.2
+
+    __post_init__ = _check_model
+
+
+@dataclass
+class SnapNetParams:
+    """SnapNet: per-joint conv -> GRU -> attention over joints -> head (authors' defaults)."""
+
+    name: str = MISSING
+    d_c: int = 32  # conv channels (1 -> 32)
+    kernel: int = 3  # conv kernel k
+    d_h: int = 32  # GRU width
+    d_att: int = 32  # attention projection width
+    head: int = 64  # head 32 -> 64 -> 1
+    dropout: float = 0.2
+
+    __post_init__ = _check_model
+
+
+@dataclass
+class RRNNParams:
+    """R-RNN baseline (Cui et al. 2023), reconstructed: residual stacked GRUs."""
+
+    name: str = MISSING
+    width: int = 64
+    layers: int = 3
+    head: int = 64
+    dropout: float = 0.2
+
+    __post_init__ = _check_model
+
+
+@dataclass
+class SVMParams:
+    """SVM baseline (Doltsinis et al. 2019), reconstructed: window features + RBF SVC."""
+
+    name: str = MISSING
+    C: float = 1.0
+    gamma: Any = "scale"  # sklearn's "scale" | "auto" | a float
+    max_train: int = 6000  # SVC is quadratic in N: a seeded sample in the classes' proportions
+
+    def __post_init__(self) -> None:
+        if not self.C > 0:
+            raise SnapfitError(f"model.C must be > 0, got {self.C}")
+        _check_model(self)
+
+
+# conf/model/<option>.yaml -> its schema (registered as model/<schema name> by snapfit.schemas)
+MODEL_PARAMS: dict[str, type] = {
+    "cnn1d_schema": CNN1DParams,
+    "snapnet_schema": SnapNetParams,
+    "rrnn_schema": RRNNParams,
+    "svm_schema": SVMParams,
+}
+
+
+def hparam_defaults(cls: type) -> dict[str, Any]:
+    """A model class's ``defaults``: its dataclass's fields but the name."""
+    return {f.name: f.default for f in dataclasses.fields(cls) if f.name != "name"}
+
+
+def store() -> None:
+    """Register these schemas in hydra's ConfigStore (``snapfit.schemas`` calls it)."""
+    from hydra.core.config_store import ConfigStore
+
+    cs = ConfigStore.instance()
+    cs.store(name="train_schema", node=TrainConfig)
+    cs.store(name="event_schema", node=EventCfg)
+    cs.store(name="eval_schema", node=EvalConf)
+    for name, params in MODEL_PARAMS.items():
+        cs.store(group="model", name=name, node=params)
