@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 
 def snapfit(*args: str) -> subprocess.CompletedProcess:
@@ -44,7 +45,7 @@ def test_unknown_key_in_sweep(tmp_path) -> None:
 def test_missing_required_value() -> None:
     r = snapfit("validate")
     assert r.returncode == 2
-    assert "path" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert "dataset" in r.stderr and len(r.stderr.strip().splitlines()) == 1
 
 
 def test_missing_dataset_dir(tmp_path) -> None:
@@ -69,3 +70,11 @@ def test_sweep_without_multirun_is_one_sentence(tmp_path) -> None:
     r = snapfit("validate", "path=a,b")
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
     assert "add -m" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_path_is_a_deprecated_alias_of_dataset(tiny_dataset: Path) -> None:
+    new = snapfit("validate", f"dataset={tiny_dataset}")
+    old = snapfit("validate", f"path={tiny_dataset}")
+    assert new.returncode == old.returncode == 0
+    assert "deprecated" in old.stderr and "deprecated" not in new.stderr
+    assert new.stdout == old.stdout

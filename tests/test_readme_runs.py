@@ -301,7 +301,7 @@ def check_synth(ws: Workspace, r: Run) -> None:
 
 
 def check_plot(ws: Workspace, r: Run) -> None:
-    files(ws.root / r.args["path"], "plots/snap_signatures.png", "plots/modalities_trial_*.png")
+    files(ws.root / r.args["dataset"], "plots/snap_signatures.png", "plots/modalities_trial_*.png")
 
 
 def check_train(ws: Workspace, r: Run) -> None:

@@ -46,7 +46,7 @@ COMMANDS: dict[str, Command] = {
         "snapfit.loaders.download:main", "download", "fetch a published dataset by name"
     ),
     "publish": Command(
-        "snapfit.loaders.download:publish_main",
+        "snapfit.dataset.publish:publish_main",
         "publish",
         "pack a dataset into a versioned archive + registry entry",
     ),

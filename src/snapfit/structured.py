@@ -13,7 +13,7 @@ import dataclasses
 from typing import Any, TypeVar
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
-from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
+from omegaconf.errors import ConfigKeyError, MissingMandatoryValue, OmegaConfBaseException
 
 from snapfit.errors import SnapfitError
 
@@ -86,6 +86,10 @@ def from_node(cls: type[T], node: Any, what: str) -> T:
         return OmegaConf.to_object(merged)  # type: ignore[return-value]
     except SnapfitError:
         raise
+    except ConfigKeyError:  # a key the dataclass does not declare
+        known = sorted(f.name for f in dataclasses.fields(cls))  # type: ignore[arg-type]
+        extra = sorted(set(node or {}) - set(known))
+        raise SnapfitError(f"unknown {what} keys {extra} (known: {known})") from None
     except OmegaConfBaseException as e:
         key = getattr(e, "full_key", None) or ""
         msg = str(e).splitlines()[0]

@@ -22,7 +22,8 @@ def rec(status="ok", **choices):
 
 def test_paper_numbers_cover_every_table_and_name_real_things():
     paper = tables.paper_tables()
-    assert set(paper) == {s.name for s in tables.SPECS}
+    closed_loop = {"insertion_schemes", "ds_tracking"}  # snapfit.closedloop.report's
+    assert set(paper) - closed_loop == {s.name for s in tables.SPECS}
     assert paper["sensor_modalities"]["rows"]["joint_velocity"]["f1"] == 0.8822
     assert paper["methods"]["rows"]["snapnet"]["tp"] == 440
     models = {p.name.removesuffix(".yaml") for p in CONF.joinpath("model").iterdir()}

@@ -19,8 +19,9 @@ from ingest_helpers import make_cfg, snapfit
 from loopback import LoopbackServer
 from snapfit import loaders
 from snapfit.dataset import open_dataset, write_dataset
+from snapfit.dataset.publish import publish, publish_main
 from snapfit.errors import SnapfitError
-from snapfit.loaders.download import fetch, load_registry, publish, publish_main
+from snapfit.loaders.download import fetch, load_registry
 from snapfit.loaders.download import main as download_main
 from trialgen import channels, fixture_trials
 

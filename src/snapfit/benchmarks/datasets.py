@@ -21,7 +21,6 @@ from __future__ import annotations
 import fcntl
 import hashlib
 import json
-import os
 import shutil
 import subprocess
 import sys
@@ -32,19 +31,17 @@ from omegaconf import DictConfig, OmegaConf
 
 import snapfit
 from snapfit.dataset.atomic import write_json_atomic
+from snapfit.dataset.layout import cache_root, is_dataset
 from snapfit.dataset.reader import Dataset
 from snapfit.dataset.schema import Trial
 from snapfit.dataset.store import DatasetWriter
 from snapfit.errors import SnapfitError
+from snapfit.loaders import resolve
 
 #: sources whose change makes a cached synthetic dataset stale
 _SIM_SOURCES = ("sim", "synth", "conf/part", "conf/robot", "conf/sensor")
 #: Heal-like trial ids start here, clear of the FR3-like synthesis's 0..n-1
 HEAL_ID_OFFSET = 1_000_000
-
-
-def cache_root() -> Path:
-    return Path(os.environ.get("SNAPFIT_CACHE", Path.home() / ".cache" / "snapfit"))
 
 
 def _source_digest() -> str:
@@ -61,7 +58,7 @@ def _source_digest() -> str:
 
 
 def _is_complete(path: Path) -> bool:
-    return (path / "meta" / "info.json").is_file()
+    return is_dataset(path)
 
 
 def _override(key: str, value: Any) -> str:
@@ -176,15 +173,4 @@ def merge_datasets(sources: list[tuple[Path, int]], out: Path) -> Path:
 
 
 def _given(name: str) -> Path:
-    path = Path(name).expanduser()
-    if path.exists():
-        if not _is_complete(path):
-            raise SnapfitError("not a snapfit dataset (no meta/info.json)", path)
-        return path.resolve()
-    if "/" in name or name.startswith("."):
-        raise SnapfitError("no such dataset directory", path)
-    try:  # a registered dataset name: fetched and verified once, cached
-        from snapfit.loaders.download import fetch
-    except ImportError:
-        raise SnapfitError("no such dataset directory", path) from None
-    return Path(fetch(name))
+    return resolve(name)

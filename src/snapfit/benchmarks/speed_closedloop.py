@@ -37,9 +37,8 @@ def main(argv: list[str] | None = None) -> None:
     import torch
     from hydra import compose, initialize_config_module
 
-    from snapfit.closedloop.config import trial_cfg
+    from snapfit.closedloop.config import store, trial_cfg
     from snapfit.closedloop.trial import run_trial
-    from snapfit.schemas import register
     from snapfit.sim.bimanual import BimanualWorld
     from snapfit.sim.parts import load_part
 
@@ -65,7 +64,7 @@ def main(argv: list[str] | None = None) -> None:
     load = os.getloadavg()
     print(f"closed loop, lens_frame, 1 thread, load average {load[0]:.1f} (machine shared)")
     print(f"  bare mj_step (two arms + parts + welds): {bare_us:.1f} us")
-    register("closedloop")
+    store()  # the schema conf/closedloop.yaml names
     for name, ov in runs:
         with initialize_config_module("snapfit.conf", version_base="1.3"):
             # fixed impedance: the detector streams every 10 ms all episode long (acting on a

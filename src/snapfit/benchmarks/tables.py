@@ -14,21 +14,15 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from functools import cache
-from importlib import resources
 from typing import Any
 
 import pandas as pd
-import yaml
+
+from snapfit.markdown import table_lines
+from snapfit.paper import paper_tables
 
 Record = dict[str, Any]
 WINDOW_METRICS = ("accuracy", "precision", "recall", "f1")
-
-
-@cache
-def paper_tables() -> dict[str, Any]:
-    text = resources.files("snapfit").joinpath("data/paper_tables.yaml").read_text()
-    return yaml.safe_load(text)
 
 
 def choice(rec: Record, group: str) -> str | None:
@@ -332,9 +326,5 @@ def to_markdown(df: pd.DataFrame, title: str | None = None, note: str | None = N
     lines = [f"### {title}", ""] if title else []
     if note:
         lines += [note, ""]
-    lines.append("| " + " | ".join(cols) + " |")
-    lines.append("|" + "|".join("---" for _ in cols) + "|")
-    for _, row in df.iterrows():
-        cells = [fmt(row[c]).replace("|", "\\|").replace("\n", " ") for c in cols]
-        lines.append("| " + " | ".join(cells) + " |")
+    lines += table_lines(cols, ([fmt(row[c]) for c in cols] for _, row in df.iterrows()))
     return "\n".join(lines) + "\n"

@@ -1,6 +1,8 @@
+# snapfit validate dataset=DIR
 defaults:
   - _base
   - _self_
 
 # the dataset directory to check
-path: ???
+dataset: null
+path: null            # deprecated alias of dataset= (kept for one release)

@@ -11,7 +11,7 @@
 #     description: what it holds, how it was made
 #     license: CC-BY-4.0
 #
-# snapfit.loaders.download.publish(dataset, out_dir, name) packs a dataset into a
+# snapfit.dataset.publish.publish(dataset, out_dir, name) packs a dataset into a
 # reproducible archive and returns this entry for it.
 #
 # Honest status: nothing is published yet. The paper's authors (Kumar et al.,

@@ -16,6 +16,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from snapfit.dataset.atomic import save_figure_atomic
+from snapfit.dataset.layout import dataset_arg
 from snapfit.dataset.reader import open_dataset
 from snapfit.dataset.schema import MODALITIES
 from snapfit.errors import SnapfitError
@@ -128,6 +129,8 @@ def make_plots(
 
 
 def main(cfg: DictConfig) -> None:
-    paths = make_plots(cfg.path, cfg.out, cfg.trial_id, tuple(cfg.window_s), int(cfg.n_joints))
+    paths = make_plots(
+        dataset_arg(cfg), cfg.out, cfg.trial_id, tuple(cfg.window_s), int(cfg.n_joints)
+    )
     for p in paths:
         print(f"wrote {p}")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pandas as pd
 
+from snapfit.dataset.layout import dataset_arg
 from snapfit.dataset.reader import Dataset
 
 
@@ -17,7 +18,7 @@ def mix_table(trials: pd.DataFrame) -> str:
 
 
 def main(cfg) -> None:
-    ds = Dataset(cfg.path)
+    ds = Dataset(dataset_arg(cfg))
     print(ds)
     print(mix_table(ds.trials))
     print(

@@ -17,6 +17,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from snapfit.dataset.atomic import sha256_file
+from snapfit.dataset.layout import dataset_arg
 from snapfit.dataset.schema import (
     FORMAT_VERSION,
     OUTCOMES,
@@ -191,9 +192,10 @@ def validate(path: str | Path) -> dict[str, Any]:
 
 
 def main(cfg) -> None:
-    info = validate(cfg.path)
+    path = dataset_arg(cfg)
+    info = validate(path)
     c = info["counts"]
     print(
-        f"{cfg.path}: valid {FORMAT_VERSION} dataset — {c['trials']} trials, "
+        f"{path}: valid {FORMAT_VERSION} dataset — {c['trials']} trials, "
         f"{c['samples']} samples, {c['files']} data files, outcomes {c['by_outcome']}"
     )

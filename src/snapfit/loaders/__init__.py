@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from snapfit.dataset.layout import INFO_JSON, is_dataset
 from snapfit.dataset.reader import Dataset
 from snapfit.errors import SnapfitError
 from snapfit.loaders.normalize import Normalizer
@@ -25,19 +26,27 @@ def __getattr__(name: str):
     raise AttributeError(name)
 
 
-def open(name_or_path: str | Path) -> Dataset:  # noqa: A001 - the documented API name
+def resolve(name_or_path: str | Path) -> Path:
+    """The dataset directory ``name_or_path`` names: an existing directory (it must hold a
+    complete dataset), else a registered name, fetched and verified once, then cached."""
     p = Path(name_or_path).expanduser()
     if p.exists() or isinstance(name_or_path, Path) or "/" in str(name_or_path):
         if not p.exists():
             raise SnapfitError("no such dataset directory", p)
-        return Dataset(p)
+        if not is_dataset(p):
+            raise SnapfitError(f"not a snapfit dataset (no {INFO_JSON})", p)
+        return p.resolve()
     try:
         from snapfit.loaders.download import fetch
     except ImportError:
         raise SnapfitError(
             f"{name_or_path!r} is not a directory and dataset download is not available"
         ) from None
-    return Dataset(fetch(str(name_or_path)))
+    return Path(fetch(str(name_or_path)))
+
+
+def open(name_or_path: str | Path) -> Dataset:  # noqa: A001 - the documented API name
+    return Dataset(resolve(name_or_path))
 
 
 __all__ = [
@@ -49,6 +58,7 @@ __all__ = [
     "WindowSet",
     "build_windows",
     "open",
+    "resolve",
     "split_trials",
     "window_index",
 ]

@@ -35,115 +35,26 @@ import shutil
 import sys
 import tarfile
 import zipfile
-from dataclasses import asdict, dataclass, field
-from importlib import resources
+from dataclasses import asdict
 from pathlib import Path, PurePosixPath
-from typing import Any
 from urllib.parse import urlparse
 from urllib.request import url2pathname
 
 import pooch
 import requests
-import yaml
 
 from snapfit import __version__
-from snapfit.dataset.atomic import fsync_dir, sha256_file
-from snapfit.dataset.schema import FORMAT_VERSION
+from snapfit.dataset.atomic import fsync_dir
+from snapfit.dataset.layout import DOWNLOAD_MARKER as MARKER
+from snapfit.dataset.layout import cache_root
+from snapfit.dataset.registry import Entry, check_url, load_registry
 from snapfit.dataset.validate import validate
 from snapfit.errors import SnapfitError
 
-MARKER = ".snapfit-download.json"
 CHUNK = 1 << 16
-LOOPBACK = {"127.0.0.1", "::1", "localhost"}
-
-
-@dataclass(frozen=True)
-class Entry:
-    name: str
-    urls: tuple[str, ...]
-    sha256: str
-    size: int
-    archive: str = "tar.gz"  # tar.gz | zip
-    format: str = FORMAT_VERSION
-    version: str = "1"
-    description: str = ""
-    license: str = ""
-    extra: dict[str, Any] = field(default_factory=dict)
-
-
-# -- registry ----------------------------------------------------------------------
-
-
-def _parse_registry(text: str, where: str) -> dict[str, Entry]:
-    try:
-        raw = yaml.safe_load(text) or {}
-    except yaml.YAMLError as e:
-        raise SnapfitError(f"not valid YAML ({e.__class__.__name__})", where) from None
-    items = raw.get("datasets") if isinstance(raw, dict) else None
-    if not isinstance(items, dict):
-        raise SnapfitError("a registry needs a `datasets:` mapping of name -> entry", where)
-    out = {}
-    for name, e in items.items():
-        try:
-            urls = e.get("urls") or [e["url"]]
-            entry = Entry(
-                name=str(name),
-                urls=tuple(str(u) for u in urls),
-                sha256=str(e["sha256"]).lower(),
-                size=int(e["size"]),
-                archive=str(e.get("archive", "tar.gz")),
-                format=str(e.get("format", FORMAT_VERSION)),
-                version=str(e.get("version", "1")),
-                description=str(e.get("description", "")),
-                license=str(e.get("license", "")),
-            )
-        except (KeyError, TypeError, ValueError, AttributeError) as err:
-            raise SnapfitError(f"registry entry {name!r} is incomplete ({err})", where) from None
-        if len(entry.sha256) != 64 or any(c not in "0123456789abcdef" for c in entry.sha256):
-            raise SnapfitError(f"registry entry {name!r}: sha256 must be 64 hex digits", where)
-        if entry.archive not in ("tar.gz", "zip"):
-            raise SnapfitError(f"registry entry {name!r}: archive must be tar.gz or zip", where)
-        out[entry.name] = entry
-    return out
-
-
-def load_registry(registry: str | Path | None = None) -> dict[str, Entry]:
-    """The shipped registry, with entries of ``registry`` (a YAML file; default
-    ``$SNAPFIT_REGISTRY``, so ``snapfit.loaders.open(name)`` sees a lab's own) added."""
-    shipped = resources.files("snapfit").joinpath("data", "datasets.yaml")
-    entries = _parse_registry(shipped.read_text(), "snapfit/data/datasets.yaml")
-    registry = registry or os.environ.get("SNAPFIT_REGISTRY") or None
-    if registry is not None:
-        path = Path(registry)
-        if not path.is_file():
-            raise SnapfitError("registry file not found", path)
-        entries.update(_parse_registry(path.read_text(), str(path)))
-    return entries
-
-
-def cache_root(cache_dir: str | Path | None = None) -> Path:
-    if cache_dir:
-        return Path(cache_dir)
-    for var in ("SNAPFIT_CACHE", "SNAPFIT_DATA"):
-        if os.environ.get(var):
-            return Path(os.environ[var])
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "snapfit"
 
 
 # -- transfer (pooch) --------------------------------------------------------------------
-
-
-def _check_url(url: str) -> None:
-    """Refuse a URL before pooch sees it: https anywhere, http only on loopback, file: local."""
-    u = urlparse(url)
-    if u.scheme == "https" or u.scheme == "file":
-        return
-    if u.scheme == "http" and u.hostname in LOOPBACK:
-        return
-    raise SnapfitError(
-        f"refusing {url!r}: only https URLs (http only on loopback, file: for local mirrors)"
-    )
 
 
 class _Truncated(ValueError):
@@ -214,7 +125,7 @@ def _download(
     it to ``fname``; a failed attempt's temporary file is deleted. Returns the URL that
     gave the verified file."""
     for url in entry.urls:
-        _check_url(url)  # every mirror, before any transfer
+        check_url(url)  # every mirror, before any transfer
     errors = []
     for url in entry.urls:
         pup = pooch.create(
@@ -392,63 +303,6 @@ def fetch(
 # -- publish -----------------------------------------------------------------------------
 
 
-def publish(
-    dataset: str | Path,
-    out_dir: str | Path,
-    name: str,
-    version: str = "1",
-    url_base: str | None = None,
-    description: str = "",
-    license: str = "CC-BY-4.0",
-) -> dict[str, Any]:
-    """Pack a validated dataset into ``<out_dir>/<name>-v<version>.tar.gz`` and return its
-    registry entry. The archive is reproducible: sorted members, zero mtimes and owners.
-
-    ``url_base`` is where the archive will be served; without it the entry's ``urls``
-    holds the bare file name, which ``fetch`` refuses until it is made a real URL."""
-    src = Path(dataset)
-    validate(src)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    fname = f"{name}-v{version}.tar.gz"
-    target = out / fname
-    tmp = target.with_name(f".{fname}.partial")
-    with (
-        open(tmp, "wb") as raw,  # streamed: a paper-scale dataset need not fit in memory
-        gzip.GzipFile(filename="", fileobj=raw, mode="wb", mtime=0, compresslevel=6) as gz,
-        tarfile.open(fileobj=gz, mode="w", format=tarfile.PAX_FORMAT) as tar,
-    ):
-        paths = sorted(p for p in src.rglob("*") if p.name != MARKER)
-        for p in [src, *paths]:
-            if p.name.endswith(".partial"):
-                continue
-            rel = (
-                PurePosixPath(name, *p.relative_to(src).parts) if p != src else PurePosixPath(name)
-            )
-            ti = tar.gettarinfo(str(p), arcname=str(rel))
-            ti.mtime, ti.uid, ti.gid, ti.uname, ti.gname = 0, 0, 0, "", ""
-            ti.mode = 0o755 if ti.isdir() else 0o644 if ti.isfile() else ti.mode
-            if ti.isfile():
-                with open(p, "rb") as f:
-                    tar.addfile(ti, f)
-            else:
-                tar.addfile(ti)
-    size, digest = tmp.stat().st_size, sha256_file(tmp)
-    os.replace(tmp, target)
-    return {
-        name: {
-            "version": version,
-            "format": FORMAT_VERSION,
-            "urls": [f"{url_base.rstrip('/')}/{fname}" if url_base else fname],
-            "sha256": digest,
-            "size": size,
-            "archive": "tar.gz",
-            "description": description,
-            "license": license,
-        }
-    }
-
-
 # -- command -------------------------------------------------------------------------------
 
 
@@ -475,30 +329,3 @@ def main(cfg) -> None:
     )
     c = json.loads((path / "meta" / "info.json").read_text())["counts"]
     print(f"{cfg.name}: {path} ({c['trials']} trials, {c['samples']} samples, verified)")
-
-
-def publish_main(cfg) -> None:
-    """``snapfit publish dataset=DIR out=DIR2 name=NAME [url_base=https://...]``."""
-    url_base = cfg.get("url_base") or None
-    if url_base:
-        _check_url(url_base)  # a registry entry fetch would refuse is no use
-    entry = publish(
-        cfg.dataset,
-        cfg.out,
-        cfg.name,
-        version=str(cfg.get("version", "1")),
-        url_base=url_base,
-        description=cfg.get("description") or "",
-        license=cfg.get("license") or "CC-BY-4.0",
-    )
-    e = entry[cfg.name]
-    fname = f"{cfg.name}-v{e['version']}.tar.gz"
-    print(f"packed {cfg.dataset} -> {Path(cfg.out) / fname} ({e['size']} bytes)")
-    if url_base:
-        print(f"registry entry (add under `datasets:` once {fname} is served at {e['urls'][0]}):")
-    else:
-        print(
-            f"registry entry (upload {fname}, replace its `urls:` with the https URL it is "
-            "served at, then add it under `datasets:`):"
-        )
-    print(yaml.safe_dump(entry, sort_keys=False).rstrip())
