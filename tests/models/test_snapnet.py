@@ -9,7 +9,9 @@ from numpy.lib.stride_tricks import sliding_window_view
 
 import snapfit.models as M
 from snapfit.loaders.normalize import Normalizer
-from snapfit.models.snapnet import SnapNetModule
+from snapfit.models.snapnet import SnapNet, SnapNetModule
+
+HP = SnapNet.defaults  # the authors' defaults (models/config.py SnapNetParams)
 
 
 def random_snapnet(name: str, T: int = 50, J: int = 7, seed: int = 0) -> M.Detector:
@@ -39,7 +41,7 @@ def test_incremental_stream_is_the_window_computation(name: str) -> None:
 
 
 def test_default_architecture_matches_the_authors() -> None:
-    m = SnapNetModule()
+    m = SnapNetModule(**HP)
     assert m.conv.in_channels == 1 and m.conv.out_channels == 32 and m.conv.kernel_size == (3,)
     assert m.gru.input_size == 32 and m.gru.hidden_size == 32
     assert [layer.out_features for layer in m.head if hasattr(layer, "out_features")] == [64, 1]
@@ -52,9 +54,9 @@ def test_default_architecture_matches_the_authors() -> None:
 
 
 def test_ablations_remove_what_they_say() -> None:
-    assert not hasattr(SnapNetModule(attention=False), "att_w")
-    assert SnapNetModule(gru=False).gru is None
-    assert SnapNetModule(cnn=False).conv is None
+    assert not hasattr(SnapNetModule(**HP, attention=False), "att_w")
+    assert SnapNetModule(**HP, gru=False).gru is None
+    assert SnapNetModule(**HP, cnn=False).conv is None
 
 
 def test_training_is_deterministic(window_sets: dict) -> None:

@@ -12,7 +12,6 @@ frame); extra series (detector probability, tracking errors, x_ref ...) are
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 from dataclasses import dataclass, field
@@ -23,7 +22,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from snapfit.dataset.atomic import replace_dir, to_json
+from snapfit.dataset.atomic import read_json, replace_dir, to_json
 from snapfit.errors import SnapfitError
 
 EPISODE_FORMAT = "snapfit-episode/1"
@@ -130,15 +129,7 @@ def save_episode(ep: Episode, path: str | Path) -> Path:
 def load_episode(path: str | Path) -> Episode:
     """Read an episode directory written by :func:`save_episode`."""
     path = Path(path)
-    doc_path = path / "episode.json"
-    if not doc_path.is_file():
-        raise SnapfitError("not a closed-loop episode (no episode.json)", path)
-    try:
-        doc = json.loads(doc_path.read_text())
-    except json.JSONDecodeError as e:
-        raise SnapfitError(f"episode.json is not valid JSON ({e.msg})", doc_path) from None
-    if doc.get("format") != EPISODE_FORMAT:
-        raise SnapfitError(f"unknown episode format {doc.get('format')!r}", doc_path)
+    doc = read_json(path / "episode.json", "closed-loop episode", EPISODE_FORMAT)
     try:
         tab = pq.read_table(path / "timeseries.parquet")
     except (OSError, pa.ArrowInvalid) as e:

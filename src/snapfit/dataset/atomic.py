@@ -85,3 +85,22 @@ def save_figure_atomic(fig: Any, path: Path, **savefig: Any) -> Path:
     plt.close(fig)
     replace_into(tmp, path)
     return path
+
+
+def read_json(path: Path, what: str, fmt: str | None = None) -> Any:
+    """A JSON file a writer here made (of format ``fmt``: its "format" field), or one line
+    naming the file and what is wrong."""
+    from snapfit.errors import SnapfitError
+
+    if not path.is_file():
+        raise SnapfitError(f"not a {what} (no {path.name})", path.parent)
+    try:
+        doc = json.loads(path.read_text())
+    except json.JSONDecodeError as e:
+        raise SnapfitError(f"{path.name} is not valid JSON ({e.msg})", path) from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise SnapfitError(f"{path.name} is unreadable ({e})", path) from None
+    if fmt is not None and (not isinstance(doc, dict) or doc.get("format") != fmt):
+        found = doc.get("format") if isinstance(doc, dict) else None
+        raise SnapfitError(f"unknown {what} format {found!r} (expected {fmt!r})", path)
+    return doc

@@ -12,10 +12,10 @@ A new model is one file with a ``Detector`` subclass registered below (or via
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
+from snapfit.dataset.atomic import read_json
 from snapfit.errors import SnapfitError
 from snapfit.models.base import CHECKPOINT_FORMAT, Detector, TorchDetector, TrainConfig
 from snapfit.models.cnn1d import CNN1D
@@ -59,14 +59,7 @@ def load(checkpoint_dir: str | Path) -> Detector:
     """A detector from a checkpoint written by ``Detector.save`` (or a train out dir)."""
     d = checkpoint_path(checkpoint_dir)
     cfg_path = d / "config.json"
-    if not cfg_path.is_file():
-        raise SnapfitError("not a model checkpoint (no config.json)", d)
-    try:
-        cfg = json.loads(cfg_path.read_text())
-    except (OSError, json.JSONDecodeError) as e:
-        raise SnapfitError(f"unreadable ({e})", cfg_path) from None
-    if cfg.get("format") != CHECKPOINT_FORMAT:
-        raise SnapfitError(f"unknown checkpoint format {cfg.get('format')!r}", cfg_path)
+    cfg = read_json(cfg_path, "model checkpoint", CHECKPOINT_FORMAT)
     if cfg.get("name") not in REGISTRY:
         raise SnapfitError(f"checkpoint of unknown model {cfg.get('name')!r}", cfg_path)
     return REGISTRY[cfg["name"]].from_config(cfg, d)

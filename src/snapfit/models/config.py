@@ -98,44 +98,42 @@ def _check_model(p: Any) -> None:
 
 
 @dataclass
-class CNN1DParams:
-    """The common 1D-CNN of the sensor benchmark (paper Table III); layer sizes are ours."""
+class _Params:
+    """What every architecture has: its registry name (from the YAML) and dropout."""
 
     name: str = MISSING
-    width: int = 32
-    kernel: int = 5
-    head: int = 32
     dropout: float = 0.2
 
     __post_init__ = _check_model
 
 
 @dataclass
-class SnapNetParams:
+class CNN1DParams(_Params):
+    """The common 1D-CNN of the sensor benchmark (paper Table III); layer sizes are ours."""
+
+    width: int = 32
+    kernel: int = 5
+    head: int = 32
+
+
+@dataclass
+class SnapNetParams(_Params):
     """SnapNet: per-joint conv -> GRU -> attention over joints -> head (authors' defaults)."""
 
-    name: str = MISSING
     d_c: int = 32  # conv channels (1 -> 32)
     kernel: int = 3  # conv kernel k
     d_h: int = 32  # GRU width
     d_att: int = 32  # attention projection width
     head: int = 64  # head 32 -> 64 -> 1
-    dropout: float = 0.2
-
-    __post_init__ = _check_model
 
 
 @dataclass
-class RRNNParams:
+class RRNNParams(_Params):
     """R-RNN baseline (Cui et al. 2023), reconstructed: residual stacked GRUs."""
 
-    name: str = MISSING
     width: int = 64
     layers: int = 3
     head: int = 64
-    dropout: float = 0.2
-
-    __post_init__ = _check_model
 
 
 @dataclass

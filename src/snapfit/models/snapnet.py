@@ -34,12 +34,14 @@ from snapfit.models.config import SnapNetParams, hparam_defaults
 class SnapNetModule(nn.Module):
     def __init__(
         self,
-        d_c: int = 32,
-        kernel: int = 3,
-        d_h: int = 32,
-        d_att: int = 32,
-        head: int = 64,
-        dropout: float = 0.2,
+        # hyper-parameters: SnapNetParams (models/config.py) holds their values
+        *,
+        d_c: int,
+        kernel: int,
+        d_h: int,
+        d_att: int,
+        head: int,
+        dropout: float,
         cnn: bool = True,
         gru: bool = True,
         attention: bool = True,

@@ -27,21 +27,24 @@ def _range_pair(key: str, v: list[float], low: float) -> None:
 @dataclass
 class SynthConf:
     out: str = MISSING
+    progress: bool = MISSING
+    # what is simulated
     seed: int = MISSING
     role: str = MISSING
     parts: list[str] = MISSING
-    speeds_mm_s: list[float] = MISSING
     n_trials: int = MISSING
+    # how each trial varies
+    speeds_mm_s: list[float] = MISSING
+    approach_s: list[float] = MISSING
+    misalign_sd_mm: float = MISSING
+    hard_negative_frac: float = MISSING
+    annotation_jitter_ms: float = MISSING
+    # how the work is run, and what else is kept
     workers: int = MISSING
     shard_size: int = MISSING
-    annotation_jitter_ms: float = MISSING
-    hard_negative_frac: float = MISSING
-    misalign_sd_mm: float = MISSING
-    approach_s: list[float] = MISSING
+    keep_work: bool = MISSING
     plots: bool = MISSING
     audio: bool = MISSING
-    keep_work: bool = MISSING
-    progress: bool = MISSING
     # groups and the preset's nodes: the catalog entries check themselves when loaded
     robot: Any = None
     sensor: Any = None
