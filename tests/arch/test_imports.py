@@ -56,8 +56,10 @@ def graph() -> dict[str, set[str]]:
 
 def layer_of(module: str, table: dict[str, int]) -> tuple[str, int]:
     """The most specific entry of the table naming the module or a package above it."""
+    if module == "snapfit":
+        return module, table[module]
     parts = module.split(".")
-    for i in range(len(parts), 0, -1):
+    for i in range(len(parts), 1, -1):  # `snapfit` itself covers only snapfit/__init__
         key = ".".join(parts[:i])
         if key in table:
             return key, table[key]
@@ -122,3 +124,18 @@ def test_no_import_cycles() -> None:
         if v not in index:
             visit(v)
     assert not cycles, "import cycles:\n" + "\n".join(" <-> ".join(c) for c in cycles)
+
+
+MAX_LINES = 500
+
+
+def test_no_module_over_500_lines_without_a_reason() -> None:
+    """A longer module says why in its first line: ``# long: <reason>``."""
+    bad = []
+    for p in sorted(SRC.rglob("*.py")):
+        lines = p.read_text().splitlines()
+        if len(lines) > MAX_LINES and not (lines and lines[0].startswith("# long: ")):
+            bad.append(f"{p.relative_to(SRC)}: {len(lines)} lines")
+    assert not bad, "split these modules or give a `# long: ` reason at their top:\n" + "\n".join(
+        bad
+    )
