@@ -22,10 +22,12 @@ DEFAULT_DATASETS = ("/tmp/snapfit-paper", "/tmp/snapfit-quick")
 
 
 def pick_dataset(arg: str | None) -> Path:
+    from snapfit.dataset.layout import is_dataset
+
     if arg:
         return Path(arg)
     for d in DEFAULT_DATASETS:
-        if (Path(d) / "meta" / "info.json").is_file():
+        if is_dataset(d):
             return Path(d)
     raise SystemExit(
         "no dataset found: pass --dataset DIR (e.g. snapfit synth preset=paper out=DIR)"

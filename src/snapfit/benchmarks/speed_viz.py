@@ -15,6 +15,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from snapfit.dataset.layout import is_dataset
 from snapfit.dataset.reader import Dataset
 from snapfit.viz.app import trial_jobs
 from snapfit.viz.blueprint import trial_blueprint
@@ -36,7 +37,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--dataset", default=PAPER_DATASET, help="dataset directory")
     ap.add_argument("--limit", type=int, default=None, help="only the first N trials")
     args = ap.parse_args(argv)
-    if not (Path(args.dataset) / "meta" / "info.json").is_file():
+    if not is_dataset(args.dataset):
         print(
             f"no dataset at {args.dataset}: make one with "
             f"`snapfit synth preset=paper out={args.dataset}` or pass --dataset DIR",

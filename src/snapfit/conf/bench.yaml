@@ -28,8 +28,8 @@ out: multirun/bench/${now:%Y-%m-%d_%H-%M-%S}
 # "module:function" called as fn(job_config, out_dir) -> metrics dict in every job
 runner: snapfit.models.train:run
 
-# handed to the runner over the defaults of conf/train.yaml's `train:` and `event:`
-# nodes (so a bench job trains what `snapfit train` would); the preset sets the scale
+# handed to the runner, whose TrainConfig / EventCfg (snapfit/models/config.py) fill the rest
+# (so a bench job trains what `snapfit train` would); the preset sets the scale
 train:
   epochs: ${bench.epochs}
   patience: ${bench.patience}

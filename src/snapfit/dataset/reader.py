@@ -13,6 +13,8 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from snapfit.dataset.layout import INFO_JSON
+from snapfit.dataset.layout import info_path as layout_info_path
 from snapfit.dataset.schema import (
     FORMAT_VERSION,
     Channel,
@@ -28,9 +30,9 @@ class Dataset:
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
-        info_path = self.path / "meta" / "info.json"
+        info_path = layout_info_path(self.path)
         if not info_path.is_file():
-            raise SnapfitError("not a snapfit dataset (no meta/info.json)", self.path)
+            raise SnapfitError(f"not a snapfit dataset (no {INFO_JSON})", self.path)
         try:
             self.info: dict[str, Any] = json.loads(info_path.read_text())
         except (OSError, json.JSONDecodeError) as e:

@@ -46,7 +46,7 @@ import requests
 from snapfit import __version__
 from snapfit.dataset.atomic import fsync_dir
 from snapfit.dataset.layout import DOWNLOAD_MARKER as MARKER
-from snapfit.dataset.layout import cache_root
+from snapfit.dataset.layout import cache_root, info_path
 from snapfit.dataset.registry import Entry, check_url, load_registry
 from snapfit.dataset.validate import validate
 from snapfit.errors import SnapfitError
@@ -327,5 +327,5 @@ def main(cfg) -> None:
         timeout_s=float(cfg.timeout_s),
         progressbar=sys.stderr.isatty() if cfg.progress is None else bool(cfg.progress),
     )
-    c = json.loads((path / "meta" / "info.json").read_text())["counts"]
+    c = json.loads(info_path(path).read_text())["counts"]
     print(f"{cfg.name}: {path} ({c['trials']} trials, {c['samples']} samples, verified)")

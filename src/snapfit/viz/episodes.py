@@ -1,4 +1,4 @@
-"""A closed-loop episode (``snapfit.sim.episode``) in 3D and on plots, one timeline.
+"""A closed-loop episode (``snapfit.closedloop.episode``) in 3D and on plots, one timeline.
 
 Entities:
 
