@@ -153,7 +153,7 @@ def snapshot(root: Path) -> dict[str, bytes]:
 
 def run_validate(path: Path) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "snapfit.cli", "validate", f"path={path}"],
+        [sys.executable, "-m", "snapfit.cli", "validate", f"dataset={path}"],
         capture_output=True,
         text=True,
         env={**os.environ, "HYDRA_FULL_ERROR": ""},

@@ -67,10 +67,10 @@ class SplitSpec:
     def __post_init__(self) -> None:
         if self.name not in KINDS:
             raise SnapfitError(f"unknown split {self.name!r} (choose from {KINDS})")
-        if self.k < 2 or not 0 <= self.fold < self.k:
-            raise SnapfitError(
-                f"split needs k >= 2 and 0 <= fold < k, got k={self.k}, fold={self.fold}"
-            )
+        if self.k < 2:
+            raise SnapfitError(f"split.k must be >= 2, got {self.k}")
+        if self.name == "kfold" and not 0 <= self.fold < self.k:
+            raise SnapfitError(f"kfold: fold must be in 0..{self.k - 1}, got {self.fold}")
         if not 0.0 < self.val_fraction < 1.0:
             raise SnapfitError(f"split.val_fraction must be in (0, 1), got {self.val_fraction}")
 
