@@ -24,6 +24,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 import rerun_cli
 
+from snapfit.dataset.atomic import replace_into
 from snapfit.errors import SnapfitError
 
 APP_ID = "snapfit"
@@ -112,7 +113,7 @@ def write_rrd(
             staged = parts[0]
         else:
             merge_rrd(parts, staged)
-        os.replace(staged, out)
+        replace_into(staged, out)
         if timings is not None:
             timings.update(log_s=t1 - t0, merge_s=time.perf_counter() - t1)
         return len(parts)

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import rerun_cli
 
+from snapfit.dataset.atomic import write_bytes_atomic
 from snapfit.errors import SnapfitError
 from snapfit.viz.rrd import TIMELINE
 
@@ -116,9 +117,7 @@ def _shoot(viewer_client, port, proc, rrd, png, at_s, settle_s, trial_list) -> P
         client.set_time(TIMELINE, play_state="paused")
     # let the software rasteriser paint and the start-up notifications fade out
     time.sleep(settle_s)
-    tmp = png.with_name(f".{png.name}.partial.png")
-    tmp.write_bytes(client.take_screenshot())
-    os.replace(tmp, png)
+    write_bytes_atomic(png, client.take_screenshot())
     return png
 
 
