@@ -102,6 +102,44 @@ class TrialResult:
 ALIGN_T = np.arange(-20.0, 25.0, 0.02)  # s around the snap-through, for the force figure
 
 
+# the 100 Hz log, one entry per tick
+LOG_KEYS = ("t", "pos", "quat", "force", "K", "z", "err", "p", "phase", "depth", "gate")
+LOG_KEYS += ("xref", "qd")
+
+
+def _outcome(law: Any, t_trigger: float | None, onset: float | None) -> str:
+    # a jam happens at the lead-in, before any latch force: pushed on, a jammed part may break
+    # later (``fractured``), but the jam is what failed (as in the synthesis)
+    if law.jammed:
+        return "jam"
+    if law.broken:
+        return "fracture"
+    if law.latched:
+        return "success"
+    if t_trigger is not None and onset is None:
+        return "premature_halt"  # a false trigger stopped the insertion before the snap
+    return "no_engagement"
+
+
+def _score_events(
+    events: list[float], onset: float | None, tolerance_s: float
+) -> tuple[float | None, int, int]:
+    """(latency s or None, false triggers, repeats) of the gated detector events."""
+    latency = None
+    false_trig = repeats = 0
+    for te in events:
+        if onset is not None and onset <= te <= onset + tolerance_s:
+            if latency is None:
+                latency = te - onset
+        elif latency is not None:
+            # the detector still on the same snap once its refractory time is over (VIC's
+            # softening arm moves): a repeat of a detected event, not a false trigger
+            repeats += 1
+        else:
+            false_trig += 1
+    return latency, false_trig, repeats
+
+
 def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     """Simulate one pick-transport-insert episode; deterministic for (c, trial)."""
     wall0 = time.perf_counter()
@@ -136,24 +174,7 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     act0 = [a.act0 for a in w.ctl]
     R = np.empty(9)
 
-    log: dict[str, list] = {
-        k: []
-        for k in (
-            "t",
-            "pos",
-            "quat",
-            "force",
-            "K",
-            "z",
-            "err",
-            "p",
-            "phase",
-            "depth",
-            "gate",
-            "xref",
-            "qd",
-        )
-    }
+    log: dict[str, list] = {k: [] for k in LOG_KEYS}
     detections: list[float] = []
     det_lat: list[float] = []
     gated_events: list[float] = []
@@ -255,30 +276,8 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     wall = time.perf_counter() - loop0
     law = w.law
     onset = t_snap
-    # a jam happens at the lead-in, before any latch force: pushed on, a jammed part may break
-    # later (``fractured``), but the jam is what failed (as in the synthesis)
-    if law.jammed:
-        outcome = "jam"
-    elif law.broken:
-        outcome = "fracture"
-    elif law.latched:
-        outcome = "success"
-    elif t_trigger is not None and onset is None:
-        outcome = "premature_halt"  # a false trigger stopped the insertion before the snap
-    else:
-        outcome = "no_engagement"
-    latency = None
-    false_trig = repeats = 0
-    for te in gated_events:
-        if onset is not None and onset <= te <= onset + c.detector.tolerance_s:
-            if latency is None:
-                latency = te - onset
-        elif latency is not None:
-            # the detector still on the same snap once its refractory time is over (VIC's
-            # softening arm moves): a repeat of a detected event, not a false trigger
-            repeats += 1
-        else:
-            false_trig += 1
+    outcome = _outcome(law, t_trigger, onset)
+    latency, false_trig, repeats = _score_events(gated_events, onset, c.detector.tolerance_s)
     t_arr = np.asarray(log["t"])
     force = np.asarray(log["force"])
     # what the detector would have fired on outside the insertion phase (the gate hid it):
