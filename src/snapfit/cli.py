@@ -46,7 +46,7 @@ COMMANDS: dict[str, Command] = {
         "snapfit.loaders.download:main", "download", "fetch a published dataset by name"
     ),
     "publish": Command(
-        "snapfit.loaders.download:publish_main",
+        "snapfit.dataset.publish:publish_main",
         "publish",
         "pack a dataset into a versioned archive + registry entry",
     ),
@@ -63,7 +63,7 @@ COMMANDS: dict[str, Command] = {
         "snapfit.benchmarks.aggregate:main", "bench_aggregate", "rebuild tables from a sweep dir"
     ),
     "closedloop": Command(
-        "snapfit.sim.closedloop:main", "closedloop", "bimanual DS + VIC insertion, detector in loop"
+        "snapfit.closedloop.app:main", "closedloop", "bimanual DS + VIC insertion, detector in loop"
     ),
     "viz": Command("snapfit.viz.app:main", "viz", "rerun recordings of trials and episodes"),
     "demo": Command("snapfit.demo:main", "demo", "the main job: run the whole pipeline end to end"),

@@ -16,23 +16,16 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from functools import cache
-from importlib import resources
 from typing import Any
 
 import pandas as pd
-import yaml
 
 from snapfit.benchmarks.seeds import mean_ci, seed_of, without_seed
+from snapfit.markdown import table_lines
+from snapfit.paper import paper_tables
 
 Record = dict[str, Any]
 WINDOW_METRICS = ("accuracy", "precision", "recall", "f1")
-
-
-@cache
-def paper_tables() -> dict[str, Any]:
-    text = resources.files("snapfit").joinpath("data/paper_tables.yaml").read_text()
-    return yaml.safe_load(text)
 
 
 def choice(rec: Record, group: str) -> str | None:
@@ -486,12 +479,9 @@ def to_markdown(
     lines = [f"### {title}", ""] if title else []
     if note:
         lines += [note, ""]
-    lines.append("| " + " | ".join(map(str, cols)) + " |")
-    lines.append("|" + "|".join("---" for _ in cols) + "|")
-    for _, row in df.iterrows():
-        cells = [fmt_ci(row[c], row.get(f"{c} ±")) for c in cols]
-        cells = [c.replace("|", "\\|").replace("\n", " ") for c in cells]
-        lines.append("| " + " | ".join(cells) + " |")
+    lines += table_lines(
+        cols, ([fmt_ci(row[c], row.get(f"{c} ±")) for c in cols] for _, row in df.iterrows())
+    )
     if footer:
         lines += ["", footer]
     return "\n".join(lines) + "\n"

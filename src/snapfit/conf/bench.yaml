@@ -31,8 +31,8 @@ seeds: 1
 # "module:function" called as fn(job_config, out_dir) -> metrics dict in every job
 runner: snapfit.models.train:run
 
-# handed to the runner over the defaults of conf/train.yaml's `train:` and `event:`
-# nodes (so a bench job trains what `snapfit train` would); the preset sets the scale
+# handed to the runner, whose TrainConfig / EventCfg (snapfit/models/config.py) fill the rest
+# (so a bench job trains what `snapfit train` would); the preset sets the scale
 train:
   seed: 0           # swept by `seeds` (hydra.sweeper.params below)
   epochs: ${bench.epochs}

@@ -11,7 +11,9 @@ from numpy.lib.stride_tricks import sliding_window_view
 from snapfit.errors import SnapfitError
 from snapfit.loaders.windows import WindowSet, onset_rows
 from snapfit.models.base import Detector
+from snapfit.models.config import EventCfg
 from snapfit.models.metrics import TrialEvents, detect_events, event_metrics, window_metrics
+from snapfit.structured import from_node
 
 
 def stream_probabilities(det: Detector, x: np.ndarray, batch: int = 4096) -> np.ndarray:
@@ -37,9 +39,8 @@ def evaluate(det: Detector, test: WindowSet, event_cfg: Any, rate_hz: float) -> 
     p = det.predict_set(test)
     window = window_metrics(test.labels, p, det.threshold)
     t1 = time.perf_counter()
-    ev = dict(event_cfg or {})
-    tol, early = float(ev.get("tolerance_s", 0.5)), float(ev.get("early_s", 0.05))
-    refr = float(ev.get("refractory_s", 1.0))
+    ev = from_node(EventCfg, event_cfg, "event")
+    tol, early, refr = ev.tolerance_s, ev.early_s, ev.refractory_s
     trials = []
     meta = test.trials.set_index("trial_id", drop=False)
     for tid in sorted(test.trial_rows):
@@ -73,10 +74,11 @@ def main(cfg: Any) -> dict[str, Any]:
 
     from omegaconf import OmegaConf
 
+    from snapfit.dataset.atomic import write_json_atomic
     from snapfit.loaders import Protocol, SplitSpec, build_windows, split_trials
     from snapfit.loaders import open as open_dataset
     from snapfit.models import load
-    from snapfit.models.train import _clean, summary_line, write_json_atomic
+    from snapfit.models.results import strict_json, summary_line
 
     det = load(str(cfg.checkpoint))
     ds = open_dataset(str(cfg.dataset))
@@ -95,7 +97,7 @@ def main(cfg: Any) -> dict[str, Any]:
     result = evaluate(det, test, event, ds.sample_rate_hz)
     result["config"] = OmegaConf.to_container(cfg, resolve=True)
     result["model"] = {"name": det.name, "hparams": det.hparams, "channels": det.channels}
-    result = _clean(result)
+    result = strict_json(result)
     print(f"{det.name} on {cfg.dataset} ({cfg.subset}): {summary_line(result)}")
     if cfg.get("out"):
         out = Path(str(cfg.out))

@@ -28,17 +28,20 @@ from torch import nn
 
 from snapfit.errors import SnapfitError
 from snapfit.models.base import Streamer, TorchDetector
+from snapfit.models.config import SnapNetParams, hparam_defaults
 
 
 class SnapNetModule(nn.Module):
     def __init__(
         self,
-        d_c: int = 32,
-        kernel: int = 3,
-        d_h: int = 32,
-        d_att: int = 32,
-        head: int = 64,
-        dropout: float = 0.2,
+        # hyper-parameters: SnapNetParams (models/config.py) holds their values
+        *,
+        d_c: int,
+        kernel: int,
+        d_h: int,
+        d_att: int,
+        head: int,
+        dropout: float,
         cnn: bool = True,
         gru: bool = True,
         attention: bool = True,
@@ -86,14 +89,7 @@ class SnapNetModule(nn.Module):
 class SnapNet(TorchDetector):
     name: ClassVar[str] = "snapnet"
     variant: ClassVar[dict[str, bool]] = {}
-    defaults: ClassVar[dict[str, Any]] = {
-        "d_c": 32,
-        "kernel": 3,
-        "d_h": 32,
-        "d_att": 32,
-        "head": 64,
-        "dropout": 0.2,
-    }
+    defaults: ClassVar[dict[str, Any]] = hparam_defaults(SnapNetParams)
 
     def build(self) -> nn.Module:
         return SnapNetModule(**self.hparams, **self.variant)

@@ -12,7 +12,6 @@ frame); extra series (detector probability, tracking errors, x_ref ...) are
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 from dataclasses import dataclass, field
@@ -23,6 +22,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from snapfit.dataset.atomic import read_json, replace_dir, to_json
 from snapfit.errors import SnapfitError
 
 EPISODE_FORMAT = "snapfit-episode/1"
@@ -121,29 +121,15 @@ def save_episode(ep: Episode, path: str | Path) -> Path:
         "series": sorted(ep.series),
         "meta": ep.meta,
     }
-    (tmp / "episode.json").write_text(json.dumps(_jsonable(doc), indent=1, sort_keys=True) + "\n")
-    if path.exists():
-        old = path.with_name(f".{path.name}.{os.getpid()}.old")
-        os.replace(path, old)
-        os.replace(tmp, path)
-        shutil.rmtree(old)
-    else:
-        os.replace(tmp, path)
+    (tmp / "episode.json").write_text(to_json(_jsonable(doc)))
+    replace_dir(tmp, path)
     return path
 
 
 def load_episode(path: str | Path) -> Episode:
     """Read an episode directory written by :func:`save_episode`."""
     path = Path(path)
-    doc_path = path / "episode.json"
-    if not doc_path.is_file():
-        raise SnapfitError("not a closed-loop episode (no episode.json)", path)
-    try:
-        doc = json.loads(doc_path.read_text())
-    except json.JSONDecodeError as e:
-        raise SnapfitError(f"episode.json is not valid JSON ({e.msg})", doc_path) from None
-    if doc.get("format") != EPISODE_FORMAT:
-        raise SnapfitError(f"unknown episode format {doc.get('format')!r}", doc_path)
+    doc = read_json(path / "episode.json", "closed-loop episode", EPISODE_FORMAT)
     try:
         tab = pq.read_table(path / "timeseries.parquet")
     except (OSError, pa.ArrowInvalid) as e:
