@@ -24,7 +24,8 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from snapfit.sim.collect import TrialSpec, load_sensor_conf, sensorize, simulate
+from snapfit.sim.collect import TrialSpec, load_sensor_conf, simulate
+from snapfit.sim.sensorize import sensorize
 
 LOG_HZ = 29.4  # JL's mean sample rate over REST and MOTION (dt 33-47 ms)
 COUNT = 2 * np.pi / 2**19  # the Heal's encoder count [rad]

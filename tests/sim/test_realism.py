@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from snapfit.sim import sensors as S
-from snapfit.sim.collect import Events, TrialSpec, load_sensor_conf, sensorize, simulate
+from snapfit.sim.collect import Events, TrialSpec, load_sensor_conf, simulate
+from snapfit.sim.sensorize import sensorize
 from snapfit.synth.trial import run_trial
 
 

@@ -13,7 +13,8 @@ from typing import Any
 import numpy as np
 
 from snapfit.dataset.schema import Trial, TrialMeta, standard_channels
-from snapfit.sim.collect import TrialSpec, load_sensor_conf, sensorize, simulate
+from snapfit.sim.collect import TrialSpec, load_sensor_conf, simulate
+from snapfit.sim.sensorize import sensorize
 
 
 def run_trial(
