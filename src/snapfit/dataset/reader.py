@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from collections import OrderedDict
 from functools import cached_property
 from pathlib import Path
@@ -13,14 +12,20 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from snapfit.dataset.guard import reader_lock
 from snapfit.dataset.schema import (
-    FORMAT_VERSION,
     Channel,
     TrialMeta,
     channels_from_table,
     channels_of,
 )
+from snapfit.dataset.validate import read_info
 from snapfit.errors import SnapfitError
+
+
+def _first_line(e: BaseException) -> str:
+    lines = str(e).strip().splitlines()
+    return lines[0] if lines else e.__class__.__name__
 
 
 class Dataset:
@@ -31,16 +36,11 @@ class Dataset:
         info_path = self.path / "meta" / "info.json"
         if not info_path.is_file():
             raise SnapfitError("not a snapfit dataset (no meta/info.json)", self.path)
-        try:
-            self.info: dict[str, Any] = json.loads(info_path.read_text())
-        except (OSError, json.JSONDecodeError) as e:
-            raise SnapfitError(f"unreadable ({e})", info_path) from None
-        if self.info.get("format") != FORMAT_VERSION:
-            raise SnapfitError(
-                f"unknown format version {self.info.get('format')!r} "
-                f"(this snapfit reads {FORMAT_VERSION})",
-                info_path,
-            )
+        # info.json and trials.parquet are read together under the shared lock, so a
+        # concurrent append can never pair one generation's info with another's trials.
+        with reader_lock(self.path):
+            self.info: dict[str, Any] = read_info(self.path)
+            self._trials = self._read_trials()
         self.channels: list[Channel] = channels_from_table(self.info["channels"])
         self.sample_rate_hz = float(self.info["sample_rate_hz"])
         # Open files keep their footer (~1 MB for hundreds of row groups) in memory:
@@ -56,10 +56,17 @@ class Dataset:
     def __len__(self) -> int:
         return int(self.info["counts"]["trials"])
 
+    def _read_trials(self) -> pa.Table:
+        path = self.path / "meta" / "trials.parquet"
+        try:
+            return pq.read_table(path)
+        except (OSError, pa.ArrowException) as e:
+            raise SnapfitError(f"not a readable Parquet file ({_first_line(e)})", path) from None
+
     @cached_property
     def trials(self) -> pd.DataFrame:
         """The trial table, indexed by trial_id."""
-        df = pq.read_table(self.path / "meta" / "trials.parquet").to_pandas()
+        df = self._trials.to_pandas()
         df = df.set_index("trial_id", drop=False)
         df.index.name = None  # keep `trial_id` unambiguous as a column (sort_values, merges)
         return df
@@ -99,7 +106,13 @@ class Dataset:
         if rel in self._files:
             self._files.move_to_end(rel)
         else:
-            self._files[rel] = pq.ParquetFile(self.path / rel)
+            try:
+                self._files[rel] = pq.ParquetFile(self.path / rel)
+            except (OSError, pa.ArrowException) as e:
+                raise SnapfitError(
+                    f"not a readable Parquet file ({_first_line(e)}); run snapfit validate",
+                    self.path / rel,
+                ) from None
             while len(self._files) > self.max_open_files:
                 self._files.popitem(last=False)
         return self._files[rel]
@@ -125,7 +138,13 @@ class Dataset:
         starts = self._group_starts(row["file"])
         first = int(np.searchsorted(starts, row["row_start"], side="right")) - 1
         last = int(np.searchsorted(starts, row["row_stop"], side="left"))
-        table = pf.read_row_groups(list(range(first, last)), columns=cols)
+        try:
+            table = pf.read_row_groups(list(range(first, last)), columns=cols)
+        except (OSError, pa.ArrowException) as e:
+            raise SnapfitError(
+                f"unreadable Parquet data ({_first_line(e)}); run snapfit validate",
+                self.path / row["file"],
+            ) from None
         return table.slice(row["row_start"] - int(starts[first]), row["n_samples"])
 
     def _group_starts(self, rel: str) -> np.ndarray:

@@ -14,7 +14,10 @@ next writer).
 
 from __future__ import annotations
 
+import contextlib
+import json
 import os
+import re
 import shutil
 import subprocess
 from collections import Counter
@@ -27,6 +30,7 @@ import pyarrow.parquet as pq
 
 from snapfit import __version__
 from snapfit.dataset.atomic import fsync_dir, sha256_file, temp_sibling, write_json_atomic
+from snapfit.dataset.guard import LOCK_NAME, writer_lock
 from snapfit.dataset.schema import (
     FORMAT_VERSION,
     SAMPLE_RATE_HZ,
@@ -62,6 +66,64 @@ def git_sha() -> str | None:
     except (OSError, subprocess.SubprocessError):
         return None
     return out.stdout.strip() or None if out.returncode == 0 else None
+
+
+# -- what a writer may prove it wrote ---------------------------------------------------
+# A writer removes nothing but its own staging names and the files its journal lists:
+# a user's notes or raw recordings kept under data/ are never touched.
+JOURNAL = ".snapfit-journal.json"
+_STAGING = re.compile(r"^\..+\.\d+\.partial$|^\.meta-link\.\d+$|^\.meta-\d{6}(-plain)?$")
+
+
+def is_staging_name(name: str) -> bool:
+    """A hidden temp name this module creates (``temp_sibling``, meta generations)."""
+    return bool(_STAGING.match(name))
+
+
+def journal_files(root: Path) -> set[str]:
+    """Data files an unfinished commit renamed into place (listed before the renames)."""
+    try:
+        files = json.loads((Path(root) / JOURNAL).read_text()).get("files", [])
+    except (OSError, ValueError, AttributeError):
+        return set()
+    return {f for f in files if isinstance(f, str) and f.startswith("data/") and ".." not in f}
+
+
+def _foreign_entries(root: Path) -> list[Path]:
+    """What in ``root`` is neither ours (lock, journal, staging) nor an empty directory."""
+    out = []
+    for p in sorted(root.rglob("*")):
+        rel = p.relative_to(root)
+        if rel.parts[0] in (LOCK_NAME, JOURNAL) or any(is_staging_name(x) for x in rel.parts):
+            continue
+        if p.is_dir() and not p.is_symlink():
+            continue
+        out.append(p)
+    return out
+
+
+def check_new_dataset_dir(path: str | Path) -> None:
+    """Refuse ``path`` as a new dataset unless it is absent, empty, or holds only what
+    an interrupted snapfit write left (cheap; the writer repeats it under the lock)."""
+    root = Path(path)
+    if (root / "meta" / "info.json").exists() or (root / "meta").is_symlink():
+        return  # an existing dataset: the writer validates it
+    if root.exists() and not root.is_dir():
+        raise SnapfitError("out= is a file, not a directory", root)
+    if not root.is_dir():
+        return
+    unfinished = journal_files(root)
+    foreign = [
+        p for p in _foreign_entries(root) if p.relative_to(root).as_posix() not in unfinished
+    ]
+    if foreign:
+        rel = foreign[0].relative_to(root).as_posix()
+        raise SnapfitError(
+            f"is not empty and not a snapfit dataset (no meta/info.json; it holds {rel!r}"
+            + (f" and {len(foreign) - 1} more" if len(foreign) > 1 else "")
+            + "); choose a new or empty out=",
+            root,
+        )
 
 
 def trial_table(trials: list[Trial], channels: list[Channel]) -> pa.Table:
@@ -155,7 +217,22 @@ class DatasetWriter:
         self._buffer: list[Trial] = []
         self._staged: list[tuple[Path, Path]] = []  # (tmp, final)
         self._new_rows: list[dict[str, Any]] = []
-        self._old = self._load_existing()
+        # The lock is held from before the metadata is read until the commit (or the
+        # discard): two appends can then never interleave.
+        self._lock: contextlib.ExitStack | None = None
+        if not (self.path / "meta" / "info.json").exists():
+            check_new_dataset_dir(self.path)  # before the lock file lands in a user's folder
+        self._lock = contextlib.ExitStack()
+        try:
+            self._lock.enter_context(writer_lock(self.path))
+            self._remove_own_leftovers()
+            self._old = self._load_existing()
+            self._setup(channels)
+        except BaseException:
+            self.close()
+            raise
+
+    def _setup(self, channels: list[Channel] | None) -> None:
         if self._old is not None:
             old_channels = channels_from_table(self._old["info"]["channels"])
             if channels is not None and channels != old_channels:
@@ -173,27 +250,37 @@ class DatasetWriter:
     def _load_existing(self) -> dict[str, Any] | None:
         meta = self.path / "meta"
         if not (meta / "info.json").exists():
+            check_new_dataset_dir(self.path)
             return None
         from snapfit.dataset.validate import validate
 
-        info = validate(self.path)  # refuse to append to something broken
+        # refuse to append to something broken; we hold the lock already
+        info = validate(self.path, locked=True)
         return {"info": info, "trials": pq.read_table(meta / "trials.parquet")}
 
     def _first_free_file_index(self) -> int:
         listed = set(self._old["info"]["files"]) if self._old else set()
-        self._remove_orphans(listed)
         used = [int(Path(f).stem.split("-")[1]) for f in listed if f.startswith("data/")]
         return max(used, default=-1) + 1
 
-    def _remove_orphans(self, listed: set[str]) -> None:
-        """Data files of an interrupted earlier write are not listed: delete them."""
-        data = self.path / "data"
-        if not data.is_dir():
+    def _remove_own_leftovers(self) -> None:
+        """Remove what an interrupted earlier write left: its staging names and the
+        data files its journal lists but the committed metadata does not."""
+        if not self.path.is_dir():
             return
-        for f in data.rglob("*"):
-            rel = f.relative_to(self.path).as_posix()
-            if f.is_file() and rel not in listed:
-                f.unlink()
+        listed = set()
+        with contextlib.suppress(OSError, ValueError, KeyError):
+            listed = set(json.loads((self.path / "meta" / "info.json").read_text())["files"])
+        for rel in journal_files(self.path) - listed:
+            (self.path / rel).unlink(missing_ok=True)
+        current = (self.path / "meta").resolve().name if (self.path / "meta").is_symlink() else None
+        for p in [*self.path.iterdir(), *self.path.glob("data/chunk-*/.*")]:
+            if is_staging_name(p.name) and p.name != current:
+                if p.is_dir() and not p.is_symlink():
+                    shutil.rmtree(p, ignore_errors=True)
+                else:
+                    p.unlink(missing_ok=True)
+        (self.path / JOURNAL).unlink(missing_ok=True)
 
     # -- editing metadata ------------------------------------------------------
     @property
@@ -249,7 +336,19 @@ class DatasetWriter:
 
     # -- committing ------------------------------------------------------------
     def commit(self) -> dict[str, Any]:
+        if self._lock is None:
+            raise SnapfitError("this writer was already committed or discarded", self.path)
+        try:
+            return self._commit()
+        finally:
+            self.close()
+
+    def _commit(self) -> dict[str, Any]:
         self._flush()
+        # The journal names the files about to appear, so that after a crash the next
+        # writer can prove they are its own leftovers (and remove only those).
+        rels = [final.relative_to(self.path).as_posix() for _, final in self._staged]
+        write_json_atomic(self.path / JOURNAL, {"pid": os.getpid(), "files": rels})
         for tmp, final in self._staged:
             with open(tmp, "rb") as f:
                 os.fsync(f.fileno())
@@ -275,6 +374,7 @@ class DatasetWriter:
         write_json_atomic(meta_dir / "info.json", info)
         fsync_dir(meta_dir)
         self._switch_meta(meta_dir)
+        (self.path / JOURNAL).unlink(missing_ok=True)
         return info
 
     def _info(self, trials: pa.Table, meta_dir: Path, generation: int) -> dict[str, Any]:
@@ -348,6 +448,17 @@ class DatasetWriter:
             tmp.unlink(missing_ok=True)
         self._staged = []
         self._buffer = []
+        self.close()
+
+    def close(self) -> None:
+        """Release the writer lock (commit and discard do)."""
+        if self._lock is not None:
+            self._lock.close()
+            self._lock = None
+
+    def __del__(self) -> None:
+        with contextlib.suppress(Exception):
+            self.close()
 
     def __enter__(self) -> DatasetWriter:
         return self

@@ -8,6 +8,7 @@ corrupt before its contents are parsed.
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -29,7 +30,7 @@ from snapfit.errors import ValidationError
 TIME_TOLERANCE = 1e-6  # s; t is float64 k/rate, so any jitter means a broken grid
 
 
-def _read_info(root: Path) -> dict[str, Any]:
+def read_info(root: Path) -> dict[str, Any]:
     path = root / "meta" / "info.json"
     if not root.is_dir():
         raise ValidationError("no such dataset directory", root)
@@ -158,11 +159,57 @@ def _check_samples(path: Path, table: pa.Table, rows: list[dict[str, Any]], info
             )
 
 
-def validate(path: str | Path) -> dict[str, Any]:
-    """Check everything; return the info dict, or raise ValidationError."""
-    root = Path(path)
-    info = _read_info(root)
+def extra_files(root: Path, info: dict[str, Any]) -> tuple[list[str], list[str]]:
+    """Files under ``data/`` that info.json does not list: (errors, warnings).
+
+    An unlisted ``*.parquet`` is an error (``data/**/*.parquet`` readers such as
+    duckdb would count it); one an unfinished write left (named in the writer's
+    journal) and anything else is a warning. A running writer's hidden staging
+    files are not reported."""
+    from snapfit.dataset.store import is_staging_name, journal_files
+
+    data = root / "data"
+    if not data.is_dir():
+        return [], []
+    listed = set(info["files"])
+    unfinished = journal_files(root)
+    errors, warns = [], []
+    for p in sorted(data.rglob("*")):
+        rel = p.relative_to(root).as_posix()
+        if p.is_dir() or rel in listed or is_staging_name(p.name):
+            continue
+        if rel in unfinished:
+            warns.append(f"{rel}: left by an unfinished write (the next write removes it)")
+        elif p.name.endswith(".parquet"):
+            errors.append(f"{rel}: a Parquet file under data/ that meta/info.json does not list")
+        else:
+            warns.append(f"{rel}: not part of the dataset (not listed in meta/info.json)")
+    return errors, warns
+
+
+def validate(
+    path: str | Path, *, warnings: list[str] | None = None, locked: bool = False
+) -> dict[str, Any]:
+    """Check everything; return the info dict, or raise ValidationError.
+
+    Problems that do not make the dataset wrong (stray files) are appended to
+    ``warnings``. ``locked``: the caller already holds the dataset's lock (a writer)."""
+    from snapfit.dataset.guard import reader_lock
+
+    if locked:
+        return _validate(Path(path), warnings)
+    with reader_lock(Path(path)):
+        return _validate(Path(path), warnings)
+
+
+def _validate(root: Path, warnings: list[str] | None) -> dict[str, Any]:
+    info = read_info(root)
     _check_files(root, info)
+    errors, warns = extra_files(root, info)
+    if errors:
+        raise ValidationError(errors[0], root)
+    if warnings is not None:
+        warnings.extend(warns)
     channels = channels_from_table(info["channels"])
     want = data_schema(channels)
     trials = _check_trials_table(root, info)
@@ -191,7 +238,10 @@ def validate(path: str | Path) -> dict[str, Any]:
 
 
 def main(cfg) -> None:
-    info = validate(cfg.path)
+    warns: list[str] = []
+    info = validate(cfg.path, warnings=warns)
+    for w in warns:
+        print(f"snapfit: warning: {cfg.path}/{w}", file=sys.stderr)
     c = info["counts"]
     print(
         f"{cfg.path}: valid {FORMAT_VERSION} dataset — {c['trials']} trials, "
