@@ -82,6 +82,15 @@ def guarded(fn: Callable[[DictConfig], Any], cfg: DictConfig) -> Any:
         fail(_one_line(e))
     except KeyboardInterrupt:
         fail("interrupted")
+    except OSError as e:
+        # the last net for file errors a command did not name itself (a full disk,
+        # a file size limit, a vanished mount): one line naming the file
+        fail(_os_error(e))
+
+
+def _os_error(e: OSError) -> str:
+    why = e.strerror or _one_line(e)
+    return f"{e.filename}: {why}" if e.filename else why
 
 
 def run_command(name: str, config: str, resolve: Callable[[], Callable], argv: list[str]) -> None:

@@ -14,6 +14,7 @@ import sys
 from dataclasses import dataclass
 
 EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
 
 
 @dataclass(frozen=True)
@@ -24,9 +25,7 @@ class Command:
 
 
 COMMANDS: dict[str, Command] = {
-    "synth": Command(
-        "snapfit.synth.app:main", "synth", "synthesise a dataset with MuJoCo physics"
-    ),
+    "synth": Command("snapfit.synth.app:main", "synth", "synthesise a dataset with MuJoCo physics"),
     "validate": Command(
         "snapfit.dataset.validate:main", "validate", "check a dataset against the snapfit/1 format"
     ),
@@ -88,6 +87,15 @@ def usage() -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
+    try:
+        _main(argv)
+    except KeyboardInterrupt:
+        # Ctrl-C while hydra, torch or mujoco are still importing: one line, not a traceback
+        print("snapfit: interrupted", file=sys.stderr)
+        sys.exit(EXIT_INTERRUPTED)
+
+
+def _main(argv: list[str] | None) -> None:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ("-h", "--help", "help"):
         print(usage())

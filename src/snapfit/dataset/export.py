@@ -24,6 +24,7 @@ from typing import Any
 from omegaconf import DictConfig, ListConfig
 
 from snapfit.dataset.atomic import replace_into, temp_sibling
+from snapfit.dataset.guard import check_integrity, check_out_file
 from snapfit.dataset.ingest_mcap import TRIAL_META, McapOut, header
 from snapfit.dataset.mapping import EventSpec, Expr, Mapping, StreamSpec, mapping_from_cfg
 from snapfit.dataset.reader import Dataset
@@ -186,11 +187,13 @@ def _trial_ids(ds: Dataset, trial: Any) -> list[int]:
 
 
 def main(cfg: DictConfig) -> None:
-    ds = Dataset(cfg.dataset)
-    ids = _trial_ids(ds, cfg.trial)
     out = Path(cfg.out)
     if out.suffix != ".mcap":
         raise SnapfitError("the output must be a .mcap file", out)
+    check_out_file(out)
+    check_integrity(cfg.dataset)  # exporting corrupt samples would hide the corruption
+    ds = Dataset(cfg.dataset)
+    ids = _trial_ids(ds, cfg.trial)
     mapping = mapping_from_cfg(cfg)
     r = export_trials(ds, ids, out, mapping, float(cfg.start_time_s), float(cfg.gap_s))
     dur = sum(int(ds.trials.loc[t, "n_samples"]) for t in ids) / SAMPLE_RATE_HZ

@@ -19,6 +19,7 @@ import pandas as pd
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from snapfit.dataset.atomic import sha256_file
+from snapfit.dataset.guard import check_out_dir
 from snapfit.dataset.ingest_mcap import Recording, StreamData, read_mcap
 from snapfit.dataset.labels import LabelSet, read_label_file
 from snapfit.dataset.mapping import Mapping, mapping_from_cfg
@@ -32,7 +33,7 @@ from snapfit.dataset.schema import (
     Trial,
     TrialMeta,
 )
-from snapfit.dataset.store import DatasetWriter
+from snapfit.dataset.store import DatasetWriter, check_new_dataset_dir
 from snapfit.errors import SnapfitError
 
 
@@ -284,6 +285,8 @@ def ingest(cfg: DictConfig) -> dict[str, Any]:
         raise SnapfitError("give exactly one input: mcap=FILE, csv=FILE or parquet=FILE")
     kind = inputs[0]
     out = Path(cfg.out)
+    check_out_dir(out)
+    check_new_dataset_dir(out)  # appending to a dataset is fine; to a user's folder is not
     rcfg = ResampleConfig(**OmegaConf.to_container(cfg.resample, resolve=True))
     labels = read_label_file(Path(cfg.labels)) if cfg.labels else None
     next_id = _next_trial_id(out, cfg)

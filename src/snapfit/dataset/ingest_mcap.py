@@ -181,6 +181,7 @@ def read_mcap(path: str | Path, mapping: Mapping) -> Recording:
     }
     metadata: list[dict[str, str]] = []
     seen: dict[str, Callable[[bytes], Any]] = {}
+    first_msg: dict[str, Any] = {}  # kept to name what a stream held when it yields nothing
     first_log = None  # the recording's origin: its first log time, as viewers show it
     topic = None
     try:
@@ -207,6 +208,8 @@ def read_mcap(path: str | Path, mapping: Mapping) -> Recording:
                     stamp = message.log_time
                 rows[topic].append(fns[topic](msg))
                 times[topic].append(stamp)
+                if topic not in first_msg:
+                    first_msg[topic] = msg
             topic = None
             metadata = [dict(m.metadata) for m in reader.iter_metadata() if m.name == TRIAL_META]
     except SnapfitError:
@@ -232,6 +235,8 @@ def read_mcap(path: str | Path, mapping: Mapping) -> Recording:
     streams = {}
     for s in mapping.streams:
         x = np.asarray(rows[s.topic], np.float64).reshape(-1, len(s.channels))
+        if len(x) and np.isnan(x).all():
+            _no_data(path, s, first_msg.get(s.topic))
         streams[s.name] = StreamData(
             s.name, [c.name for c in s.channels], secs(s.topic, s.clock_offset_s), x
         )
@@ -246,6 +251,35 @@ def read_mcap(path: str | Path, mapping: Mapping) -> Recording:
         vals = np.asarray(rows[mapping.trials.topic]).ravel()
         rec.trial_marks = [(float(tt[i]), bool(vals[i])) for i in order]
     return rec
+
+
+def _no_data(path: Path, stream: Any, msg: Any) -> None:
+    """A mapped stream whose messages yield no value at all: say what was expected
+    and what the messages hold (typically JointState names of another robot)."""
+    named = [c.expr for c in stream.channels if c.expr.kind == "named"]
+    if named and msg is not None:
+        parent = named[0].path.rsplit(".", 1)[0] if "." in named[0].path else ""
+        try:
+            found = list(_get_path(msg, f"{parent}.name" if parent else "name"))
+        except (KeyError, AttributeError, TypeError):
+            found = []
+        want = sorted({e.name for e in named})
+        raise SnapfitError(
+            f"stream {stream.name!r} (topic {stream.topic!r}) matches no mapped joint: "
+            f"expected names {want}, found {found[:12]}",
+            path,
+        )
+    raise SnapfitError(
+        f"stream {stream.name!r} (topic {stream.topic!r}) yields no values for its channels "
+        f"{[c.name for c in stream.channels][:8]}",
+        path,
+    )
+
+
+def _get_path(msg: Any, path: str) -> Any:
+    for key in path.split("."):
+        msg = msg[key] if isinstance(msg, dict) else getattr(msg, key)
+    return msg
 
 
 def _check_topics(path: Path, mapping: Mapping, present: set[str]) -> None:

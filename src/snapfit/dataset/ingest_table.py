@@ -31,6 +31,37 @@ def _read(path: Path, kind: str) -> pd.DataFrame:
         raise SnapfitError(f"unreadable {kind} file ({e.__class__.__name__})", path) from None
 
 
+def _where(g: pd.DataFrame, i: int, kind: str) -> str:
+    """A row as the user finds it: CSV line numbers count the header as line 1."""
+    row = int(g.index[i])
+    return f"line {row + 2}" if kind == "csv" else f"row {row}"
+
+
+def _numeric(g: pd.DataFrame, col: str, p: Path, kind: str, allow_empty: bool = True) -> np.ndarray:
+    """A column as float64; an empty cell is a missing sample, anything else that is
+    not a number is an error naming the row and column (never a silent NaN)."""
+    raw = g[col]
+    v = pd.to_numeric(raw, errors="coerce").to_numpy(np.float64)
+    bad = np.isnan(v) & (raw.notna().to_numpy() | (not allow_empty))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        cell = raw.iloc[i]
+        what = "an empty cell" if pd.isna(cell) else f"{str(cell)[:40]!r}, not a number"
+        raise SnapfitError(f"{_where(g, i, kind)}, column {col!r}: {what}", p)
+    return v
+
+
+def _check_time_order(g: pd.DataFrame, t: np.ndarray, col: str, p: Path, kind: str) -> None:
+    back = np.flatnonzero(np.diff(t) < 0)
+    if len(back):
+        i = int(back[0]) + 1
+        raise SnapfitError(
+            f"{_where(g, i, kind)}, column {col!r}: time runs backwards "
+            f"({t[i]:g} s after {t[i - 1]:g} s); sort the rows or fix the clock",
+            p,
+        )
+
+
 def read_tables(
     paths: list[Path], kind: str, table: DictConfig, offsets: dict[str, float]
 ) -> tuple[list[tuple[int | None, Recording, dict[str, Any]]], list[Channel]]:
@@ -71,12 +102,11 @@ def read_tables(
                     tid = int(key)
                 except (TypeError, ValueError):
                     raise SnapfitError(f"trial id {key!r} is not an integer", p) from None
-            t = pd.to_numeric(g[table.time], errors="coerce").to_numpy(np.float64)
-            if not np.isfinite(t).all():
-                raise SnapfitError(f"time column {table.time!r} has empty or non-numeric cells", p)
+            t = _numeric(g, table.time, p, kind, allow_empty=False)
+            _check_time_order(g, t, table.time, p, kind)
             x = np.column_stack(
                 [
-                    pd.to_numeric(g[colmap.get(n, n)], errors="coerce").to_numpy(np.float64)
+                    _numeric(g, colmap.get(n, n), p, kind)
                     if colmap.get(n, n) in g.columns
                     else np.full(len(g), np.nan)
                     for n in order

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from snapfit.dataset.guard import check_integrity
 from snapfit.dataset.reader import Dataset
 from snapfit.errors import SnapfitError
 from snapfit.loaders.normalize import Normalizer
@@ -25,11 +26,15 @@ def __getattr__(name: str):
     raise AttributeError(name)
 
 
-def open(name_or_path: str | Path) -> Dataset:  # noqa: A001 - the documented API name
+def open(name_or_path: str | Path, verify: bool = True) -> Dataset:  # noqa: A001 - the API name
+    """``verify``: run the integrity check first (cheap when the dataset is unchanged
+    since its last full check, see ``snapfit.dataset.guard.check_integrity``)."""
     p = Path(name_or_path).expanduser()
     if p.exists() or isinstance(name_or_path, Path) or "/" in str(name_or_path):
         if not p.exists():
             raise SnapfitError("no such dataset directory", p)
+        if verify:
+            check_integrity(p)  # train, eval and bench never run on a broken dataset
         return Dataset(p)
     try:
         from snapfit.loaders.download import fetch

@@ -48,7 +48,9 @@ import yaml
 
 from snapfit import __version__
 from snapfit.dataset.atomic import fsync_dir, sha256_file
+from snapfit.dataset.guard import LOCK_NAME
 from snapfit.dataset.schema import FORMAT_VERSION
+from snapfit.dataset.store import JOURNAL
 from snapfit.dataset.validate import validate
 from snapfit.errors import SnapfitError
 
@@ -329,6 +331,20 @@ def _installed(final: Path, entry: Entry) -> bool:
     return marker.get("sha256") == entry.sha256
 
 
+def _reverified(final: Path, name: str) -> Path:
+    """A cached copy is re-checked (sizes, and sha256 whenever a file changed since the
+    last check): an edited cache must not be reported as verified."""
+    from snapfit.dataset.guard import check_integrity
+
+    try:
+        check_integrity(final)
+    except SnapfitError as e:
+        raise SnapfitError(
+            f"{name}: the cached copy was altered ({e}); fetch it again with force=true"
+        ) from None
+    return final
+
+
 def fetch(
     name: str,
     cache_dir: str | Path | None = None,
@@ -350,7 +366,7 @@ def fetch(
     root = cache_root(cache_dir)
     final = root / "datasets" / f"{name}-{entry.sha256[:12]}"
     if not force and _installed(final, entry):
-        return final  # offline: the marker is written only after validation
+        return _reverified(final, name)  # offline: the marker is written only after validation
     work = root / ".partial"
     work.mkdir(parents=True, exist_ok=True)
     tag = f"{name}-{entry.sha256[:12]}.{os.getpid()}"  # concurrent fetches do not collide
@@ -392,6 +408,19 @@ def fetch(
 # -- publish -----------------------------------------------------------------------------
 
 
+_SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")
+
+
+def _check_name(name: str, version: str) -> None:
+    """The name and version become a file name and an archive root: no '/', no '..'."""
+    for what, value in (("name", name), ("version", version)):
+        if not _SAFE_NAME.match(str(value)) or ".." in str(value):
+            raise SnapfitError(
+                f"{what}={value!r} is not a plain name (letters, digits, '.', '_', '-'; "
+                "no '/' or '..')"
+            )
+
+
 def publish(
     dataset: str | Path,
     out_dir: str | Path,
@@ -406,6 +435,7 @@ def publish(
 
     ``url_base`` is where the archive will be served; without it the entry's ``urls``
     holds the bare file name, which ``fetch`` refuses until it is made a real URL."""
+    _check_name(name, version)
     src = Path(dataset)
     validate(src)
     out = Path(out_dir)
@@ -418,7 +448,8 @@ def publish(
         gzip.GzipFile(filename="", fileobj=raw, mode="wb", mtime=0, compresslevel=6) as gz,
         tarfile.open(fileobj=gz, mode="w", format=tarfile.PAX_FORMAT) as tar,
     ):
-        paths = sorted(p for p in src.rglob("*") if p.name != MARKER)
+        skip = {MARKER, LOCK_NAME, JOURNAL}  # per-machine state, not dataset content
+        paths = sorted(p for p in src.rglob("*") if p.name not in skip)
         for p in [src, *paths]:
             if p.name.endswith(".partial"):
                 continue

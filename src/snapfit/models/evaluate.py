@@ -73,11 +73,14 @@ def main(cfg: Any) -> dict[str, Any]:
 
     from omegaconf import OmegaConf
 
+    from snapfit.dataset.guard import check_out_file
     from snapfit.loaders import Protocol, SplitSpec, build_windows, split_trials
     from snapfit.loaders import open as open_dataset
     from snapfit.models import load
     from snapfit.models.train import _clean, summary_line, write_json_atomic
 
+    if cfg.get("out"):
+        check_out_file(str(cfg.out))
     det = load(str(cfg.checkpoint))
     ds = open_dataset(str(cfg.dataset))
     missing = [c for c in det.channels if c not in ds.channel_names]

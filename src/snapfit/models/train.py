@@ -17,6 +17,7 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
+from snapfit.dataset.guard import check_out_dir
 from snapfit.errors import SnapfitError
 from snapfit.loaders import Protocol, SplitSpec, build_windows, split_trials
 from snapfit.loaders import open as open_dataset
@@ -140,13 +141,26 @@ def run(cfg: Any, out_dir: Path) -> dict[str, Any]:
         load_avg=list(os.getloadavg()),
     )
     result = _clean(result)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    tmp_ck = out_dir / f".checkpoint.tmp-{os.getpid()}"
-    shutil.rmtree(tmp_ck, ignore_errors=True)
-    det.save(tmp_ck)
-    _write_atomic_dir(tmp_ck, out_dir / "checkpoint")
-    write_json_atomic(out_dir / "metrics.json", result)
+    _write_results(det, result, out_dir)
     return result
+
+
+def _write_results(det: Any, result: dict[str, Any], out_dir: Path) -> None:
+    """checkpoint/ then metrics.json; a failed write (full disk, file size limit)
+    removes its temp files and says so in one line."""
+    tmp_ck = out_dir / f".checkpoint.tmp-{os.getpid()}"
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        shutil.rmtree(tmp_ck, ignore_errors=True)
+        det.save(tmp_ck)
+        _write_atomic_dir(tmp_ck, out_dir / "checkpoint")
+        write_json_atomic(out_dir / "metrics.json", result)
+    except OSError as e:
+        shutil.rmtree(tmp_ck, ignore_errors=True)
+        for p in out_dir.glob(".metrics.json.tmp-*"):
+            p.unlink(missing_ok=True)
+        why = e.strerror or str(e).splitlines()[0] if str(e) else e.__class__.__name__
+        raise SnapfitError(f"cannot write the results ({why})", out_dir) from None
 
 
 def summary_line(result: dict[str, Any]) -> str:
@@ -159,7 +173,7 @@ def summary_line(result: dict[str, Any]) -> str:
 
 
 def main(cfg: DictConfig) -> dict[str, Any]:
-    out = Path(str(cfg.out))
+    out = check_out_dir(Path(str(cfg.out)))  # before training, not after
     result = run(cfg, out)
     print(f"{result['model']['name']} on {cfg.dataset}: {summary_line(result)}")
     print(f"wrote {out / 'metrics.json'} and {out / 'checkpoint'}")

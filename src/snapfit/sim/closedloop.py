@@ -978,6 +978,8 @@ def _output_dir(cfg: DictConfig) -> tuple[Path, Path | None]:
 
 
 def main(cfg: DictConfig) -> dict[str, Any]:
+    from snapfit.dataset.guard import check_out_dir
+
     c = trial_cfg(cfg)
     load_part(c.part)  # unknown part -> one-line error before any work
     if c.detector.name == "checkpoint":
@@ -986,6 +988,7 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     if trials < 1:
         raise SnapfitError("trials must be >= 1")
     out, sweep = _output_dir(cfg)
+    check_out_dir(out)  # before the episodes run, not when the table is written
     print(
         f"closedloop: {c.part} controller={c.controller.name} detector={c.detector.label} "
         f"trials={trials} -> {out}",

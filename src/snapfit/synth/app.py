@@ -245,11 +245,15 @@ def _write_audio(out: Path, tid: int, audio: dict[str, np.ndarray], fs: int) -> 
 
 
 def _check(opts: dict[str, Any], out: Path) -> None:
+    from snapfit.dataset.guard import check_out_dir
+    from snapfit.dataset.store import check_new_dataset_dir
     from snapfit.sim.parts import PARTS
     from snapfit.sim.robots import ROBOTS
 
+    check_out_dir(out)  # a file, a symlink loop, unwritable: said now, not after simulating
     if (out / "meta" / "info.json").exists():
         raise SnapfitError("already holds a dataset; choose a new out=", out)
+    check_new_dataset_dir(out)  # a user's folder (or a dataset that lost its meta/)
     bad = [p for p in opts["parts"] if p not in PARTS]
     if bad:
         raise SnapfitError(f"unknown parts {bad}; known: {', '.join(PARTS)}")

@@ -17,6 +17,7 @@ from typing import Any
 import rerun as rr
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
+from snapfit.dataset.guard import check_out_file
 from snapfit.dataset.reader import Dataset
 from snapfit.errors import SnapfitError
 from snapfit.viz.blueprint import episode_blueprint, trial_blueprint
@@ -89,6 +90,8 @@ def _emit(cfg: DictConfig, jobs: Iterator[RecordingJob], blueprint: Any, what: s
 
 def main(cfg: DictConfig) -> None:
     OmegaConf.set_readonly(cfg, True)
+    if cfg.get("out") and not cfg.get("spawn"):
+        check_out_file(str(cfg.out))  # before the recording is built
     if cfg.get("episode") is not None:
         if cfg.get("dataset") is not None:
             raise SnapfitError("give either dataset=... or episode=..., not both")
