@@ -46,6 +46,7 @@ from snapfit.benchmarks.records import (
     write_record,
 )
 from snapfit.dataset.atomic import write_json_atomic
+from snapfit.dataset.guard import check_integrity
 from snapfit.dataset.reader import Dataset
 from snapfit.errors import SnapfitError
 
@@ -56,6 +57,8 @@ TRAIN_DEFAULTS = ("train", "event")
 
 
 def main(cfg: DictConfig) -> dict[str, Any]:
+    if cfg.get("dataset") and Path(str(cfg.dataset)).expanduser().is_dir():
+        check_integrity(Path(str(cfg.dataset)).expanduser())  # fail the run, not each job
     if HydraConfig.get().mode == RunMode.MULTIRUN:
         return run_job(cfg)
     from snapfit.benchmarks.preset import run_preset

@@ -326,12 +326,16 @@ class DatasetWriter:
         tmp = temp_sibling(final)
         table = trial_table(trials, self.channels)
         # One row group per trial: a per-trial read touches exactly one group.
-        with pq.ParquetWriter(tmp, table.schema, **PARQUET_OPTIONS) as pw:
-            start = 0
-            for tr in trials:
-                pw.write_table(table.slice(start, tr.n_samples), row_group_size=tr.n_samples)
-                self._new_rows.append(tr.meta.row(tr.n_samples, rel, start))
-                start += tr.n_samples
+        try:
+            with pq.ParquetWriter(tmp, table.schema, **PARQUET_OPTIONS) as pw:
+                start = 0
+                for tr in trials:
+                    pw.write_table(table.slice(start, tr.n_samples), row_group_size=tr.n_samples)
+                    self._new_rows.append(tr.meta.row(tr.n_samples, rel, start))
+                    start += tr.n_samples
+        except BaseException:
+            tmp.unlink(missing_ok=True)  # a full disk must not leave a half file behind
+            raise
         self._staged.append((tmp, final))
 
     # -- committing ------------------------------------------------------------

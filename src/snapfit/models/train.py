@@ -155,12 +155,14 @@ def _write_results(det: Any, result: dict[str, Any], out_dir: Path) -> None:
         det.save(tmp_ck)
         _write_atomic_dir(tmp_ck, out_dir / "checkpoint")
         write_json_atomic(out_dir / "metrics.json", result)
-    except OSError as e:
+    except (OSError, RuntimeError) as e:  # torch.save reports a short write as RuntimeError
         shutil.rmtree(tmp_ck, ignore_errors=True)
         for p in out_dir.glob(".metrics.json.tmp-*"):
             p.unlink(missing_ok=True)
-        why = e.strerror or str(e).splitlines()[0] if str(e) else e.__class__.__name__
-        raise SnapfitError(f"cannot write the results ({why})", out_dir) from None
+        why = getattr(e, "strerror", None) or (str(e).strip().splitlines() or ["?"])[0]
+        raise SnapfitError(
+            f"cannot write the results (disk full or file size limit? {why})", out_dir
+        ) from None
 
 
 def summary_line(result: dict[str, Any]) -> str:
