@@ -77,7 +77,9 @@ def _acquire(fd: int, mode: int, root: Path, timeout_s: float) -> None:
                 root,
             )
         if not told and mode == fcntl.LOCK_EX:
-            print(f"snapfit: {root}: another writer holds the lock; waiting", file=sys.stderr)
+            print(
+                f"snapfit: {root}: another snapfit process holds the lock; waiting", file=sys.stderr
+            )
             told = True
         # polling (not a blocking flock) keeps the timeout and lets readers in between
         time.sleep(POLL_S)
