@@ -240,6 +240,14 @@ def synth_over_dataset_without_meta(w, n):
 
 
 @case
+def ingest_over_dangling_meta(w, n):
+    d = w.copy(n)
+    for m in d.glob(".meta-*"):
+        shutil.rmtree(m)  # `meta` now points nowhere; the data files are still there
+    return ["ingest", f"csv={w.csv}", f"out={d}"], [d], ["not a snapfit dataset"]
+
+
+@case
 def ingest_into_user_folder(w, n):
     d = _user_folder(w, n)
     return ["ingest", f"csv={w.csv}", f"out={d}"], [d], ["not empty"]

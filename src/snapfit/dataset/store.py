@@ -106,7 +106,7 @@ def check_new_dataset_dir(path: str | Path) -> None:
     """Refuse ``path`` as a new dataset unless it is absent, empty, or holds only what
     an interrupted snapfit write left (cheap; the writer repeats it under the lock)."""
     root = Path(path)
-    if (root / "meta" / "info.json").exists() or (root / "meta").is_symlink():
+    if (root / "meta" / "info.json").exists():
         return  # an existing dataset: the writer validates it
     if root.exists() and not root.is_dir():
         raise SnapfitError("out= is a file, not a directory", root)
