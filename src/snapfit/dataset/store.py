@@ -8,8 +8,12 @@ Commit protocol (the reason ``meta`` is a symlink):
 3. ``meta`` is switched to it with one atomic ``rename(2)`` of a symlink.
 Before step 3 the directory either has no ``meta`` (a new dataset: it does not
 validate) or still has the old, complete metadata (an append: the old trials
-validate unchanged; unlisted new data files are ignored and cleaned up by the
-next writer).
+validate unchanged; the unlisted new data files are named in ``.snapfit-journal.json``,
+written before the renames, so the next writer removes exactly those).
+The whole append runs under the dataset's exclusive lock (``guard.writer_lock``);
+readers hold it shared while they read ``meta/``. A writer never removes a file it
+cannot prove it wrote (its hidden staging names, its journal's list), and a new
+dataset is only ever created in an absent or empty directory.
 """
 
 from __future__ import annotations
