@@ -72,6 +72,9 @@ def test_two_appends_at_nearly_the_same_moment(base: Path, tmp_path: Path) -> No
         for p in (a, b):
             p.stdin.close()
             p.wait(timeout=30)
+    # the writer that found the lock taken said so (one line each time) and waited
+    err = a.stderr.read() + b.stderr.read()
+    assert "holds the lock; waiting" in err and "Traceback" not in err, err[-2000:]
 
 
 def test_two_cli_ingests_at_once(tmp_path: Path) -> None:
