@@ -62,3 +62,17 @@ def test_out_checks_create_nothing(tmp_path: Path) -> None:
         check_out_file(tmp_path / "f" / "x.rrd")
     with pytest.raises(SnapfitError, match="is a directory"):
         check_out_file(tmp_path)
+
+
+def test_reading_inside_own_write_does_not_wait(tiny_dataset: Path) -> None:
+    from snapfit.dataset import Dataset, DatasetWriter, validate
+
+    w = DatasetWriter(tiny_dataset)
+    try:
+        assert validate(tiny_dataset)["counts"]["trials"] == 12  # no self-deadlock
+        assert len(Dataset(tiny_dataset).trials) == 12
+        with pytest.raises(SnapfitError, match="already writing"):
+            DatasetWriter(tiny_dataset)
+    finally:
+        w.discard()
+    DatasetWriter(tiny_dataset).discard()  # the lock was released

@@ -33,6 +33,7 @@ from snapfit.errors import SnapfitError, ValidationError
 
 LOCK_NAME = ".snapfit.lock"
 POLL_S = 0.05
+_HELD: set[str] = set()  # datasets this process holds the writer lock of
 
 
 # -- locking ------------------------------------------------------------------------------
@@ -51,13 +52,18 @@ def writer_lock(root: Path, timeout_s: float | None = None) -> Iterator[None]:
     root = Path(root)
     try:
         root.mkdir(parents=True, exist_ok=True)
+        key = str(root.resolve())
+        if key in _HELD:  # flock would make us wait for ourselves
+            raise SnapfitError("this process is already writing this dataset", root)
         fd = os.open(root / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
     except OSError as e:
         raise SnapfitError(f"cannot create the dataset here ({_why(e)})", root) from None
     try:
         _acquire(fd, fcntl.LOCK_EX, root, _lock_timeout() if timeout_s is None else timeout_s)
+        _HELD.add(key)
         yield
     finally:
+        _HELD.discard(key)
         os.close(fd)  # closing releases the lock
 
 
@@ -90,6 +96,8 @@ def reader_lock(root: Path) -> Iterator[None]:
     """Hold the lock shared while reading ``meta/``; no lock file (an old or
     read-only dataset) means nobody writes there with this protocol."""
     try:
+        if str(Path(root).resolve()) in _HELD:
+            raise OSError("this process holds the writer lock: reading is safe")
         fd = os.open(Path(root) / LOCK_NAME, os.O_RDONLY)
     except OSError:
         yield
