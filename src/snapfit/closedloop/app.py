@@ -149,12 +149,15 @@ def _output_dir(cfg: DictConfig) -> tuple[Path, Path | None]:
 
 
 def main(cfg: DictConfig) -> dict[str, Any]:
+    from snapfit.dataset.guard import check_out_dir
+
     conf = load_conf(cfg)  # types and ranges (also checked at compose time by snapfit.app)
     c = trial_cfg(conf)
     if c.detector.name == "checkpoint":
         checkpoint_dir(c.detector.path)
     trials = conf.trials
     out, sweep = _output_dir(cfg)
+    check_out_dir(out)  # before the episodes run, not when the table is written
     print(
         f"closedloop: {c.part} controller={c.controller.name} detector={c.detector.label} "
         f"trials={trials} -> {out}",

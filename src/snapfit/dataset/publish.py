@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import gzip
 import os
+import re
 import tarfile
 from pathlib import Path, PurePosixPath
 from typing import Any
@@ -12,10 +13,25 @@ from typing import Any
 import yaml
 
 from snapfit.dataset.atomic import sha256_file
+from snapfit.dataset.guard import LOCK_NAME
 from snapfit.dataset.layout import DOWNLOAD_MARKER as MARKER
 from snapfit.dataset.registry import check_url
 from snapfit.dataset.schema import FORMAT_VERSION
+from snapfit.dataset.store import JOURNAL
 from snapfit.dataset.validate import validate
+from snapfit.errors import SnapfitError
+
+_SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")
+
+
+def _check_name(name: str, version: str) -> None:
+    """The name and version become a file name and an archive root: no '/', no '..'."""
+    for what, value in (("name", name), ("version", version)):
+        if not _SAFE_NAME.match(str(value)) or ".." in str(value):
+            raise SnapfitError(
+                f"{what}={value!r} is not a plain name (letters, digits, '.', '_', '-'; "
+                "no '/' or '..')"
+            )
 
 
 def publish(
@@ -44,7 +60,8 @@ def publish(
         gzip.GzipFile(filename="", fileobj=raw, mode="wb", mtime=0, compresslevel=6) as gz,
         tarfile.open(fileobj=gz, mode="w", format=tarfile.PAX_FORMAT) as tar,
     ):
-        paths = sorted(p for p in src.rglob("*") if p.name != MARKER)
+        skip = {MARKER, LOCK_NAME, JOURNAL}  # per-machine state, not dataset content
+        paths = sorted(p for p in src.rglob("*") if p.name not in skip)
         for p in [src, *paths]:
             if p.name.endswith(".partial"):
                 continue

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from snapfit.dataset.guard import check_integrity
 from snapfit.dataset.layout import INFO_JSON, is_dataset
 from snapfit.dataset.reader import Dataset
 from snapfit.errors import SnapfitError
@@ -45,8 +46,13 @@ def resolve(name_or_path: str | Path) -> Path:
     return Path(fetch(str(name_or_path)))
 
 
-def open(name_or_path: str | Path) -> Dataset:  # noqa: A001 - the documented API name
-    return Dataset(resolve(name_or_path))
+def open(name_or_path: str | Path, verify: bool = True) -> Dataset:  # noqa: A001 - the API name
+    """``verify``: run the integrity check first (cheap when the dataset is unchanged
+    since its last full check, see ``snapfit.dataset.guard.check_integrity``)."""
+    p = resolve(name_or_path)
+    if verify:
+        check_integrity(p)  # train, eval and bench never run on a broken dataset
+    return Dataset(p)
 
 
 __all__ = [

@@ -240,6 +240,20 @@ def _installed(final: Path, entry: Entry) -> bool:
     return marker.get("sha256") == entry.sha256
 
 
+def _reverified(final: Path, name: str) -> Path:
+    """A cached copy is re-checked (sizes, and sha256 whenever a file changed since the
+    last check): an edited cache must not be reported as verified."""
+    from snapfit.dataset.guard import check_integrity
+
+    try:
+        check_integrity(final)
+    except SnapfitError as e:
+        raise SnapfitError(
+            f"{name}: the cached copy was altered ({e}); fetch it again with force=true"
+        ) from None
+    return final
+
+
 def fetch(
     name: str,
     cache_dir: str | Path | None = None,
@@ -261,7 +275,7 @@ def fetch(
     root = cache_root(cache_dir)
     final = root / "datasets" / f"{name}-{entry.sha256[:12]}"
     if not force and _installed(final, entry):
-        return final  # offline: the marker is written only after validation
+        return _reverified(final, name)  # offline: the marker is written only after validation
     work = root / ".partial"
     work.mkdir(parents=True, exist_ok=True)
     tag = f"{name}-{entry.sha256[:12]}.{os.getpid()}"  # concurrent fetches do not collide

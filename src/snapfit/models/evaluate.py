@@ -75,11 +75,14 @@ def main(cfg: Any) -> dict[str, Any]:
     from omegaconf import OmegaConf
 
     from snapfit.dataset.atomic import write_json_atomic
+    from snapfit.dataset.guard import check_out_file
     from snapfit.loaders import Protocol, SplitSpec, build_windows, split_trials
     from snapfit.loaders import open as open_dataset
     from snapfit.models import load
     from snapfit.models.results import strict_json, summary_line
 
+    if cfg.get("out"):
+        check_out_file(str(cfg.out))
     det = load(str(cfg.checkpoint))
     ds = open_dataset(str(cfg.dataset))
     missing = [c for c in det.channels if c not in ds.channel_names]

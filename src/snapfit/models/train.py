@@ -17,6 +17,7 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 
 from snapfit.dataset.atomic import replace_dir, write_json_atomic
+from snapfit.dataset.guard import check_out_dir
 from snapfit.errors import SnapfitError
 from snapfit.loaders import Protocol, SplitSpec, build_windows, split_trials
 from snapfit.loaders import open as open_dataset
@@ -117,17 +118,32 @@ def run(cfg: Any, out_dir: Path) -> dict[str, Any]:
         load_avg=list(os.getloadavg()),
     )
     result = strict_json(result)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    tmp_ck = out_dir / f".checkpoint.tmp-{os.getpid()}"
-    shutil.rmtree(tmp_ck, ignore_errors=True)
-    det.save(tmp_ck)
-    replace_dir(tmp_ck, out_dir / "checkpoint")
-    write_json_atomic(out_dir / "metrics.json", result)
+    _write_results(det, result, out_dir)
     return result
 
 
+def _write_results(det: Any, result: dict[str, Any], out_dir: Path) -> None:
+    """checkpoint/ then metrics.json; a failed write (full disk, file size limit)
+    removes its temp files and says so in one line."""
+    tmp_ck = out_dir / f".checkpoint.tmp-{os.getpid()}"
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        shutil.rmtree(tmp_ck, ignore_errors=True)
+        det.save(tmp_ck)
+        replace_dir(tmp_ck, out_dir / "checkpoint")
+        write_json_atomic(out_dir / "metrics.json", result)
+    except (OSError, RuntimeError) as e:  # torch.save reports a short write as RuntimeError
+        shutil.rmtree(tmp_ck, ignore_errors=True)
+        for p in out_dir.glob(".metrics.json.tmp-*"):
+            p.unlink(missing_ok=True)
+        why = getattr(e, "strerror", None) or (str(e).strip().splitlines() or ["?"])[0]
+        raise SnapfitError(
+            f"cannot write the results (disk full or file size limit? {why})", out_dir
+        ) from None
+
+
 def main(cfg: DictConfig) -> dict[str, Any]:
-    out = Path(str(cfg.out))
+    out = check_out_dir(Path(str(cfg.out)))  # before training, not after
     result = run(cfg, out)
     print(f"{result['model']['name']} on {cfg.dataset}: {summary_line(result)}")
     print(f"wrote {out / 'metrics.json'} and {out / 'checkpoint'}")
