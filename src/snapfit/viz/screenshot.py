@@ -12,6 +12,7 @@ needs a graphics adapter; on a machine without a GPU, Mesa's software Vulkan
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import shutil
 import socket
@@ -79,6 +80,8 @@ def render(
     except SnapfitError:
         raise
     except Exception as e:  # noqa: BLE001 - the viewer died mid-conversation (no adapter)
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            proc.wait(timeout=5)  # a dying viewer drops the connection before it exits
         if proc.poll() is not None:
             raise SnapfitError(_NO_ADAPTER.format(rc=proc.returncode)) from e
         raise
