@@ -23,6 +23,7 @@ from typing import Any
 import pandas as pd
 import yaml
 
+from snapfit.benchmarks.ranking import kendall_footer
 from snapfit.benchmarks.seeds import mean_ci, seed_of, without_seed
 
 Record = dict[str, Any]
@@ -88,12 +89,6 @@ def _with_floor_rows() -> tuple[tuple[str, ...], dict[str, str]]:
     return tuple(rows), labels
 
 
-def _kendall_footer(df: pd.DataFrame) -> str | None:
-    from snapfit.benchmarks.ranking import kendall_footer
-
-    return kendall_footer(df)
-
-
 _MODALITY_ROWS, _FLOOR_LABELS = _with_floor_rows()
 
 SPECS: tuple[TableSpec, ...] = (
@@ -105,7 +100,7 @@ SPECS: tuple[TableSpec, ...] = (
         fixed={"protocol": "segmented", "split": "random"},
         rows=_MODALITY_ROWS,
         labels=_FLOOR_LABELS,
-        footer=_kendall_footer,
+        footer=kendall_footer,
     ),
     TableSpec(
         "methods",
