@@ -173,7 +173,7 @@ def test_seeds_fold_into_mean_and_t_interval():
     assert folded.loc["snapnet", "seeds"] == 3 and folded.loc["svm", "seeds"] == 1
     md = tables.to_markdown(tables.summary(spec, per_seed))
     assert f"| 0.9000 ± {half:.4f} |" in md  # F1, the last metric column
-    assert "| 11.0 ± 2.4841 |" in md  # a count's mean over seeds is no longer a count
+    assert "| 11.0 ± 2.5 |" in md  # a count's mean over seeds is no longer a count
     svm = next(line for line in md.splitlines() if line.startswith("| SVM"))
     assert "| 10 | 25 |" in svm and "±" not in svm  # one seed: the value alone
     assert "| floor: one threshold (ours) |" in md and "not run" in md

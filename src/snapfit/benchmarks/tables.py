@@ -463,12 +463,16 @@ def has_rows(spec: TableSpec, records: Iterable[Record]) -> bool:
 
 # -- rendering ------------------------------------------------------------------------------
 def fmt_ci(value: Any, half: Any) -> str:
-    """``0.9012 ± 0.0150``, or the value alone when there is no interval."""
+    """``0.9012 ± 0.0150``, or the value alone when there is no interval; the half-width
+    takes the value's precision (``437.5 ± 12.7``, not ``437.5 ± 0.0000``)."""
     try:
-        ok = half is not None and math.isfinite(float(half))
+        mean, half = float(value), float(half)
     except (TypeError, ValueError):
-        ok = False
-    return f"{fmt(value)} ± {fmt(float(half))}" if ok else fmt(value)
+        return fmt(value)
+    if not (math.isfinite(mean) and math.isfinite(half)):
+        return fmt(value)
+    nd = 4 if abs(mean) < 10 else 1
+    return f"{mean:.{nd}f} ± {half:.{nd}f}"
 
 
 def to_markdown(

@@ -12,7 +12,9 @@ preset: quick          # dataset + bench scale (conf/preset/<name>.yaml)
 closedloop_trials: 5   # lens-frame episodes per insertion scheme (paper: 15)
 snapnet_train:         # the closed loop's SnapNet (trained on hold-role trials, every window:
   epochs: 40           # a 4000-window cap gave a detector that false-triggered before contact
-  patience: 5          # in every episode). It ends by early stopping on validation F1 (epoch
-                       # 6 of the quick preset, seed 0); 40 is only a cap
+  patience: 10         # in every episode). It ends by early stopping on validation F1 (epoch
+                       # 11 on the quick preset, seed 0; 40 is only a cap). Validation F1 is
+                       # 1.0 from epoch 1 on this data: patience 5 stopped at epoch 6, and
+                       # that detector missed the snap in 1 of 5 VIC episodes (10: 5 of 5)
 highlight_trials: 2    # test trials recorded to .rrd with the detector's predictions
 workers: 2             # processes for synthesis and the closed loop
