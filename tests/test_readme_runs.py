@@ -307,7 +307,8 @@ def check_plot(ws: Workspace, r: Run) -> None:
 def check_train(ws: Workspace, r: Run) -> None:
     out = ws.root / r.args["out"]
     files(out, "metrics.json", "checkpoint/config.json", "checkpoint/normalizer.json")
-    files(out, "checkpoint/*.npz" if r.args.get("model") == "svm" else "checkpoint/weights.pt")
+    state = {"svm": "checkpoint/*.npz", "threshold": "checkpoint/threshold.json"}
+    files(out, state.get(r.args.get("model", ""), "checkpoint/weights.pt"))
 
 
 def check_bench(ws: Workspace, r: Run) -> None:
