@@ -20,6 +20,7 @@ from typing import Any
 
 import pandas as pd
 
+from snapfit.benchmarks.ranking import kendall_footer
 from snapfit.benchmarks.seeds import mean_ci, seed_of, without_seed
 from snapfit.markdown import table_lines
 from snapfit.paper import paper_tables
@@ -81,12 +82,6 @@ def _with_floor_rows() -> tuple[tuple[str, ...], dict[str, str]]:
     return tuple(rows), labels
 
 
-def _kendall_footer(df: pd.DataFrame) -> str | None:
-    from snapfit.benchmarks.ranking import kendall_footer
-
-    return kendall_footer(df)
-
-
 _MODALITY_ROWS, _FLOOR_LABELS = _with_floor_rows()
 
 SPECS: tuple[TableSpec, ...] = (
@@ -98,7 +93,7 @@ SPECS: tuple[TableSpec, ...] = (
         fixed={"protocol": "segmented", "split": "random"},
         rows=_MODALITY_ROWS,
         labels=_FLOOR_LABELS,
-        footer=_kendall_footer,
+        footer=kendall_footer,
     ),
     TableSpec(
         "methods",
@@ -461,12 +456,16 @@ def has_rows(spec: TableSpec, records: Iterable[Record]) -> bool:
 
 # -- rendering ------------------------------------------------------------------------------
 def fmt_ci(value: Any, half: Any) -> str:
-    """``0.9012 ± 0.0150``, or the value alone when there is no interval."""
+    """``0.9012 ± 0.0150``, or the value alone when there is no interval; the half-width
+    takes the value's precision (``437.5 ± 12.7``, not ``437.5 ± 0.0000``)."""
     try:
-        ok = half is not None and math.isfinite(float(half))
+        mean, half = float(value), float(half)
     except (TypeError, ValueError):
-        ok = False
-    return f"{fmt(value)} ± {fmt(float(half))}" if ok else fmt(value)
+        return fmt(value)
+    if not (math.isfinite(mean) and math.isfinite(half)):
+        return fmt(value)
+    nd = 4 if abs(mean) < 10 else 1
+    return f"{mean:.{nd}f} ± {half:.{nd}f}"
 
 
 def to_markdown(
