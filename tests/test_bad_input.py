@@ -40,7 +40,6 @@ TRAIN_FAST = [
     "train.epochs=1",
     "train.progress=false",
 ]
-STRUCTURED = pytest.mark.xfail(strict=False, reason="structured configs: issue 20 branch")
 
 
 # -- shared inputs ------------------------------------------------------------------------
@@ -448,7 +447,7 @@ def test_bad_input(world: World, name: str) -> None:
     assert snapshot(*keep) == before
 
 
-# -- the typed-config cases (issue 20 makes these green) -----------------------------------
+# -- the typed-config cases (structured configs, issue 20) -------------------------------------
 
 CONFIG_CASES = {
     "synth_n_trials_abc": ["synth", "preset=tiny", "n_trials=abc"],
@@ -464,7 +463,6 @@ CONFIG_CASES = {
 }
 
 
-@STRUCTURED
 @pytest.mark.parametrize("name", sorted(CONFIG_CASES))
 def test_bad_config_value(world: World, name: str) -> None:
     args = list(CONFIG_CASES[name])
@@ -478,7 +476,7 @@ def test_bad_config_value(world: World, name: str) -> None:
     else:
         args.append(f"out={out}")
     before = snapshot(world.good)
-    # accepted today, some of these run to the end: bounded, as they are expected to fail
+    # refused at compose time; bounded in case a regression lets one run
     assert_one_line(cli(*args, world=world, timeout=20))
     assert snapshot(world.good) == before
     assert not out.exists() or not any(out.iterdir())
