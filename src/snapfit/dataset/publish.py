@@ -13,11 +13,11 @@ from typing import Any
 import yaml
 
 from snapfit.dataset.atomic import sha256_file
-from snapfit.dataset.guard import LOCK_NAME
+from snapfit.dataset.journal import JOURNAL
 from snapfit.dataset.layout import DOWNLOAD_MARKER as MARKER
+from snapfit.dataset.lock import LOCK_NAME
 from snapfit.dataset.registry import check_url
 from snapfit.dataset.schema import FORMAT_VERSION
-from snapfit.dataset.store import JOURNAL
 from snapfit.dataset.validate import validate
 from snapfit.errors import SnapfitError
 

@@ -12,9 +12,9 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from snapfit.dataset.guard import reader_lock
 from snapfit.dataset.layout import INFO_JSON
 from snapfit.dataset.layout import info_path as layout_info_path
+from snapfit.dataset.lock import reader_lock
 from snapfit.dataset.schema import (
     Channel,
     TrialMeta,

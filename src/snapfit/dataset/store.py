@@ -21,7 +21,6 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import re
 import shutil
 from collections import Counter
 from pathlib import Path
@@ -33,7 +32,8 @@ import pyarrow.parquet as pq
 
 from snapfit import __version__
 from snapfit.dataset.atomic import fsync_dir, sha256_file, temp_sibling, write_json_atomic
-from snapfit.dataset.guard import LOCK_NAME, writer_lock
+from snapfit.dataset.journal import JOURNAL, is_staging_name, journal_files
+from snapfit.dataset.lock import LOCK_NAME, writer_lock
 from snapfit.dataset.schema import (
     FORMAT_VERSION,
     SAMPLE_RATE_HZ,
@@ -56,27 +56,6 @@ NAN_POLICY = {
     "nan": "forbidden in every column",
     "null": "allowed only in channels marked nullable (absent sensor, ingest gap)",
 }
-
-
-# -- what a writer may prove it wrote ---------------------------------------------------
-# A writer removes nothing but its own staging names and the files its journal lists:
-# a user's notes or raw recordings kept under data/ are never touched.
-JOURNAL = ".snapfit-journal.json"
-_STAGING = re.compile(r"^\..+\.\d+\.partial$|^\.meta-link\.\d+$|^\.meta-\d{6}(-plain)?$")
-
-
-def is_staging_name(name: str) -> bool:
-    """A hidden temp name this module creates (``temp_sibling``, meta generations)."""
-    return bool(_STAGING.match(name))
-
-
-def journal_files(root: Path) -> set[str]:
-    """Data files an unfinished commit renamed into place (listed before the renames)."""
-    try:
-        files = json.loads((Path(root) / JOURNAL).read_text()).get("files", [])
-    except (OSError, ValueError, AttributeError):
-        return set()
-    return {f for f in files if isinstance(f, str) and f.startswith("data/") and ".." not in f}
 
 
 def _foreign_entries(root: Path) -> list[Path]:

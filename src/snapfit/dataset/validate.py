@@ -167,7 +167,7 @@ def extra_files(root: Path, info: dict[str, Any]) -> tuple[list[str], list[str]]
     duckdb would count it); one an unfinished write left (named in the writer's
     journal) and anything else is a warning. A running writer's hidden staging
     files are not reported."""
-    from snapfit.dataset.store import is_staging_name, journal_files
+    from snapfit.dataset.journal import is_staging_name, journal_files
 
     data = root / "data"
     if not data.is_dir():
@@ -195,7 +195,7 @@ def validate(
 
     Problems that do not make the dataset wrong (stray files) are appended to
     ``warnings``. ``locked``: the caller already holds the dataset's lock (a writer)."""
-    from snapfit.dataset.guard import reader_lock
+    from snapfit.dataset.lock import reader_lock
 
     if locked:
         return _validate(Path(path), warnings)
