@@ -256,7 +256,7 @@ def ingest_into_user_folder(w, n):
 def validate_unlisted_parquet(w, n):
     d = w.copy(n)
     shutil.copy(d / FIRST, d / "data/chunk-000/copy.parquet")
-    return ["validate", f"path={d}"], [d], ["copy.parquet"]
+    return ["validate", f"dataset={d}"], [d], ["copy.parquet"]
 
 
 @case
@@ -313,7 +313,7 @@ def csv_time_backwards(w, n):
 @case
 def info_without_channels(w, n):
     d = _no_channels(w, n)
-    return ["info", f"path={d}"], [d], ["channels"]
+    return ["info", f"dataset={d}"], [d], ["channels"]
 
 
 @case
@@ -501,7 +501,7 @@ def test_append_and_label_apply_keep_user_files(world: World) -> None:
     warns: list[str] = []
     assert validate(d, warnings=warns)["counts"]["trials"] == 2
     assert any("NOTES.md" in x for x in warns)
-    r = cli("validate", f"path={d}", world=world)  # other files: a warning, not a failure
+    r = cli("validate", f"dataset={d}", world=world)  # other files: a warning, not a failure
     assert r.returncode == 0 and "NOTES.md" in r.stderr, r.stderr
 
 
@@ -509,7 +509,7 @@ def test_append_and_label_apply_keep_user_files(world: World) -> None:
 
 
 def test_altered_download_cache_is_reverified(world: World) -> None:
-    from snapfit.loaders.download import publish
+    from snapfit.dataset.publish import publish
 
     pub = world.root / "pub"
     entry = publish(world.good, pub, "tiny", url_base=(pub).as_uri())

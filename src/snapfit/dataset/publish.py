@@ -48,6 +48,7 @@ def publish(
 
     ``url_base`` is where the archive will be served; without it the entry's ``urls``
     holds the bare file name, which ``fetch`` refuses until it is made a real URL."""
+    _check_name(name, version)
     src = Path(dataset)
     validate(src)
     out = Path(out_dir)
