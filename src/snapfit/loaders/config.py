@@ -10,7 +10,7 @@ from typing import Any
 from snapfit.errors import SnapfitError
 from snapfit.structured import from_node
 
-PROTOCOLS = ("segmented", "streaming")
+PROTOCOLS = ("segmented", "streaming", "causal")
 
 
 @dataclass  # not frozen: also the hydra schema of the protocol group
@@ -26,10 +26,16 @@ class Protocol:
     neg_stride: int = 1
     guard_s: float = 0.1  # clearance of negatives from any transient
     neg_per_trial: int | None = None
-    # streaming
+    # streaming and causal (positive iff lag_min_s <= window end - onset <= lag_max_s)
     lag_min_s: float = 0.0
     lag_max_s: float = 0.25
     stride: int = 1
+    # causal: windows whose onset lag is in [0, lag_min_s) (not yet visible) or in
+    # (lag_max_s, lag_max_s + gap_s] (just too old) are left out, neither positive nor
+    # negative; a negative with a hard-negative event (first contact, release, a confounder)
+    # in its most recent hard_s is kept even when neg_per_trial / neg_stride thin the rest
+    gap_s: float = 0.03
+    hard_s: float = 0.1
 
     def __post_init__(self) -> None:
         if self.name not in PROTOCOLS:
@@ -39,7 +45,7 @@ class Protocol:
         for k in ("pos_stride", "neg_stride", "stride"):
             if getattr(self, k) < 1:
                 raise SnapfitError(f"protocol.{k} must be >= 1, got {getattr(self, k)}")
-        for k in ("pre_s", "transient_s", "guard_s", "lag_min_s", "lag_max_s"):
+        for k in ("pre_s", "transient_s", "guard_s", "lag_min_s", "lag_max_s", "gap_s", "hard_s"):
             if getattr(self, k) < 0:
                 raise SnapfitError(f"protocol.{k} must be >= 0, got {getattr(self, k)}")
         if self.lag_max_s < self.lag_min_s:

@@ -19,10 +19,19 @@ Labelling rules (sample index ``s`` = snap onset, window rows ``[a, a+T)``,
 * ``streaming``: every window at stride 1. Positive when some onset satisfies
   ``lag_min <= end - s <= lag_max``, i.e. the onset lies in the window's most
   recent ``lag_max`` rows and has been visible for at least ``lag_min`` rows.
+* ``causal`` (deployment): the streaming rule for positives (conf/protocol/causal.yaml
+  derives ``lag_min`` from the sensor chain's delay and sets ``lag_max`` so that the last
+  positive window ends <= 50 ms after the onset). Windows with an onset lag in
+  ``[0, lag_min)`` (not visible yet) or ``(lag_max, lag_max + gap]`` (just past) are left
+  out. Every other window of the trial is a negative, taken every ``neg_stride`` rows and
+  thinned to ``neg_per_trial``; but a negative whose most recent ``hard`` rows hold a
+  hard-negative event (:func:`hard_negative_times`: first contact, release, trajectory
+  stop, fracture, every confounder the synthesis drew) is always kept.
 """
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -39,18 +48,83 @@ def onset_rows(snap_times: Any, rate_hz: float) -> np.ndarray:
     return np.round(np.asarray(times, np.float64) * rate_hz).astype(np.int64)
 
 
+def hard_negative_times(extra: Any) -> list[float]:
+    """Absolute times [s] of the events of a trial that look like a snap and are not one:
+    first contact, release, retract, trajectory stop, fracture (``extra`` of the trial
+    table, present on synthetic data) and every confounder the scenario drew
+    (``extra.events``: bumps, gain switches, regrips, clicks, noise bursts; the first
+    number of each entry is its time). Missing keys are skipped (ingested data)."""
+    if extra is None or (isinstance(extra, float) and np.isnan(extra)):
+        return []
+    e = json.loads(extra) if isinstance(extra, str) else dict(extra)
+    out = [
+        float(e[k])
+        for k in ("contact_time", "release_time", "retract_time", "stop_time", "fracture_time")
+        if e.get(k) is not None
+    ]
+    for entries in (e.get("events") or {}).values():
+        out += [float(v[0]) for v in entries or () if len(v)]
+    return sorted(out)
+
+
+def _causal(
+    n: int,
+    onsets: np.ndarray,
+    proto: Protocol,
+    rate_hz: float,
+    rng: np.random.Generator | None,
+    hard: np.ndarray | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    T = proto.window
+    starts = np.arange(0, n - T + 1, dtype=np.int64)
+    end = starts + T - 1
+    lo, hi = round(proto.lag_min_s * rate_hz), round(proto.lag_max_s * rate_hz)
+    gap, recent = round(proto.gap_s * rate_hz), round(proto.hard_s * rate_hz)
+    if hi > T - 1:
+        raise SnapfitError(
+            f"causal: lag_max_s ({proto.lag_max_s} s = {hi} samples) must lie inside "
+            f"the window ({T} samples)"
+        )
+    pos = np.zeros(len(starts), bool)
+    out = np.zeros(len(starts), bool)  # left out: onset not yet visible, or just past
+    for s in onsets:
+        lag = end - s
+        pos |= (lag >= lo) & (lag <= hi)
+        out |= ((lag >= 0) & (lag < lo)) | ((lag > hi) & (lag <= hi + gap))
+    out &= ~pos
+    neg = ~pos & ~out
+    is_hard = np.zeros(len(starts), bool)
+    for h in () if hard is None else hard:
+        lag = end - h
+        is_hard |= (lag >= 0) & (lag < recent)
+    is_hard &= neg
+    easy = np.flatnonzero(neg & ~is_hard)[:: proto.neg_stride]
+    if proto.neg_per_trial is not None and len(easy) > proto.neg_per_trial:
+        rng = rng if rng is not None else np.random.default_rng(0)
+        easy = np.sort(rng.choice(easy, proto.neg_per_trial, replace=False))
+    keep = np.zeros(len(starts), bool)
+    keep[easy] = True
+    keep |= pos | is_hard
+    return starts[keep], pos[keep].astype(np.int8)
+
+
 def label_trial(
     n: int,
     onsets: np.ndarray,
     proto: Protocol,
     rate_hz: float,
     rng: np.random.Generator | None = None,
+    hard: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Window starts (within the trial) and labels for one trial of ``n`` rows."""
+    """Window starts (within the trial) and labels for one trial of ``n`` rows.
+
+    ``hard``: rows of the trial's hard-negative events (used by ``causal`` only)."""
     T = proto.window
     if n < T:
         return np.empty(0, np.int64), np.empty(0, np.int8)
     last = n - T  # last valid start
+    if proto.name == "causal":
+        return _causal(n, onsets, proto, rate_hz, rng, hard)
     if proto.name == "streaming":
         starts = np.arange(0, last + 1, proto.stride, dtype=np.int64)
         end = starts + T - 1
@@ -99,13 +173,16 @@ def window_index(
     No samples are read, so the torch Dataset can index a dataset larger than RAM.
     """
     tids, starts, labels, counts = [], [], [], []
-    for tid, n, snaps in zip(
-        trials["trial_id"], trials["n_samples"], trials["snap_times"], strict=True
+    causal = proto.name == "causal"
+    extras = trials["extra"] if causal and "extra" in trials else [None] * len(trials)
+    for tid, n, snaps, extra in zip(
+        trials["trial_id"], trials["n_samples"], trials["snap_times"], extras, strict=True
     ):
         # a generator per trial (only where thinning needs one): windows of a trial do
         # not depend on which other trials are in the split
         rng = np.random.default_rng([seed, int(tid)]) if proto.neg_per_trial else None
-        a, lab = label_trial(int(n), onset_rows(snaps, rate_hz), proto, rate_hz, rng)
+        hard = onset_rows(hard_negative_times(extra), rate_hz) if causal else None
+        a, lab = label_trial(int(n), onset_rows(snaps, rate_hz), proto, rate_hz, rng, hard)
         starts.append(a)
         labels.append(lab)
         counts.append(len(a))
