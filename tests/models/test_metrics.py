@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import torch
 
 import snapfit.models as M
@@ -86,3 +87,23 @@ def test_streaming_detector_events_follow_the_same_rule() -> None:
     gated = M.StreamingDetector(det, refractory_s=0.03, gate=lambda t, s: t >= 0.06)
     assert gated.run(x)[1].tolist() == [6, 9]
     assert all(lat >= 0 for lat in sd.latencies)
+
+
+def test_one_detection_is_never_credited_to_two_onsets() -> None:
+    # a two-latch part: onsets 55 ms apart, both inside the tolerance of the one detection
+    one = [TrialEvents(1, "lens_frame", [1.000, 1.055], 5.0, [1.070])]
+    m = event_metrics(one, tolerance_s=0.3)
+    assert m["detected"] == 1 and m["recall"] == 0.5  # not 2 of 2
+    assert m["per_trial"][0]["latency_ms"] == pytest.approx([15.0])  # nearest: the 2nd latch
+    assert m["trials_detected"] == "0/1"
+    assert m["per_part"]["lens_frame"]["latch_rate"] == "1/2"
+    assert m["false_alarms"] == 0 and m["latency_from"] == "label onset"
+    # two detections: each latch its own, latency from each label onset
+    two = [TrialEvents(1, "lens_frame", [1.000, 1.055], 5.0, [1.020, 1.070])]
+    m = event_metrics(two, tolerance_s=0.3)
+    assert m["recall"] == 1.0 and m["per_part"]["lens_frame"]["latch_rate"] == "2/2"
+    assert m["per_trial"][0]["latency_ms"] == pytest.approx([20.0, 15.0])
+    # a repeat inside an onset's window is a duplicate, not a false alarm; one outside is
+    rep = [TrialEvents(1, "usb_c", [1.0], 5.0, [1.02, 1.2, 3.0])]
+    m = event_metrics(rep, tolerance_s=0.3)
+    assert (m["detected"], m["duplicates"], m["false_alarms"]) == (1, 1, 1)

@@ -71,37 +71,66 @@ class TrialEvents:
     events_s: list[float]
 
 
+def match_events(
+    onsets: list[float], events: list[float], tolerance_s: float, early_s: float = 0.0
+) -> tuple[dict[int, int], set[int]]:
+    """One-to-one matching of detections to onsets: ``({onset index: event index}, indices
+    of unmatched events that lie in some onset's window)``.
+
+    An event may match an onset when it lies in ``[onset - early, onset + tolerance]``;
+    candidate pairs are taken nearest first (``|event - onset|``, ties to the earlier
+    onset), and each onset and each event is used at most once, so one detection is never
+    credited to two latches of a multi-latch part."""
+    pairs = sorted(
+        (abs(e - s), i, k)
+        for i, s in enumerate(onsets)
+        for k, e in enumerate(events)
+        if s - early_s <= e <= s + tolerance_s
+    )
+    match: dict[int, int] = {}
+    used: set[int] = set()
+    for _, i, k in pairs:
+        if i not in match and k not in used:
+            match[i] = k
+            used.add(k)
+    near = {k for _, _, k in pairs} - used
+    return match, near
+
+
 def event_metrics(trials: Iterable[TrialEvents], tolerance_s: float, early_s: float = 0.0) -> dict:
-    """Per trial: is each onset detected by an event in [onset - early, onset + tolerance];
-    latency of the first such event; unmatched events are false alarms (per minute of
-    recording). Per part: "detected/total" counts of snap-bearing trials, as the paper's
-    "14/15" table (a trial counts as detected when all of its onsets are)."""
+    """Per trial: each onset is detected by at most one event in [onset - early,
+    onset + tolerance] and each event detects at most one onset (:func:`match_events`,
+    nearest first); latency is that event's time minus the label onset. Events matched to
+    no onset are false alarms (per minute of recording), except repeats inside an onset's
+    window (``duplicates``). Per part: "detected/total" counts of snap-bearing trials, as
+    the paper's "14/15" table (a trial counts as detected when all of its onsets are),
+    and the same per latch (``latch_rate``) for parts with several latches."""
     per_trial, parts = [], {}
-    n_on = n_det = n_fa = 0
+    n_on = n_det = n_fa = n_dup = 0
     lat: list[float] = []
     total_s = 0.0
     clean_neg = n_neg = 0
     for tr in trials:
         ev = sorted(tr.events_s)
-        used: set[int] = set()
-        det_all, lats = True, []
-        for s in tr.onsets_s:
-            match = [k for k, e in enumerate(ev) if s - early_s <= e <= s + tolerance_s]
-            if match:
-                used.update(match)
-                lats.append((ev[match[0]] - s) * 1000.0)
-            else:
-                det_all = False
+        match, near = match_events(list(tr.onsets_s), ev, tolerance_s, early_s)
+        lats = [(ev[match[i]] - s) * 1000.0 for i, s in enumerate(tr.onsets_s) if i in match]
+        det_all = len(match) == len(tr.onsets_s)
+        used = set(match.values()) | near
         fa = len(ev) - len(used)
         n_on += len(tr.onsets_s)
         n_det += len(lats)
         n_fa += fa
+        n_dup += len(near)
         lat += lats
         total_s += tr.duration_s
         if tr.onsets_s:
-            c = parts.setdefault(tr.part, {"detected": 0, "trials": 0})
+            c = parts.setdefault(
+                tr.part, {"detected": 0, "trials": 0, "latches": 0, "latches_detected": 0}
+            )
             c["trials"] += 1
             c["detected"] += int(det_all)
+            c["latches"] += len(tr.onsets_s)
+            c["latches_detected"] += len(lats)
         else:
             n_neg += 1
             clean_neg += int(len(ev) == 0)
@@ -113,14 +142,17 @@ def event_metrics(trials: Iterable[TrialEvents], tolerance_s: float, early_s: fl
                 "detected": len(lats),
                 "latency_ms": lats,
                 "false_alarms": fa,
+                "duplicates": len(near),
             }
         )
     for c in parts.values():
         c["rate"] = f"{c['detected']}/{c['trials']}"
+        c["latch_rate"] = f"{c['latches_detected']}/{c['latches']}"
     snap_trials = sum(c["trials"] for c in parts.values())
     det_trials = sum(c["detected"] for c in parts.values())
     return {
         "tolerance_s": tolerance_s,
+        "latency_from": "label onset",
         "onsets": n_on,
         "detected": n_det,
         "recall": n_det / n_on if n_on else None,
@@ -129,6 +161,7 @@ def event_metrics(trials: Iterable[TrialEvents], tolerance_s: float, early_s: fl
         "latency_ms_p50": float(np.median(lat)) if lat else None,
         "latency_ms_p95": float(np.percentile(lat, 95)) if lat else None,
         "false_alarms": n_fa,
+        "duplicates": n_dup,
         "false_alarms_per_min": n_fa / (total_s / 60.0) if total_s > 0 else math.nan,
         "no_snap_trials_clean": f"{clean_neg}/{n_neg}",
         "per_part": dict(sorted(parts.items())),
