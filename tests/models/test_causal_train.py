@@ -43,3 +43,92 @@ def test_tiny_causal_train(contact_ds: Path, tmp_path: Path, model: dict) -> Non
         assert 0 < c["positives"] <= 3 * c["trials"] < c["windows"]
     assert r["event"]["onsets"] > 0 and r["window"]["positives"] > 0
     assert (tmp_path / "r/checkpoint/config.json").is_file()
+
+
+def test_choose_follows_the_stated_rule() -> None:
+    from snapfit.models.operating import choose
+
+    rows = [
+        {
+            "threshold": 0.3,
+            "recall": 1.0,
+            "fa_per_min": 3.0,
+            "latency_p50_ms": 20,
+            "latency_p95_ms": 30,
+        },
+        {
+            "threshold": 0.5,
+            "recall": 1.0,
+            "fa_per_min": 0.5,
+            "latency_p50_ms": 30,
+            "latency_p95_ms": 60,
+        },
+        {
+            "threshold": 0.7,
+            "recall": 0.96,
+            "fa_per_min": 0.0,
+            "latency_p50_ms": 40,
+            "latency_p95_ms": 50,
+        },
+        {
+            "threshold": 0.9,
+            "recall": 0.80,
+            "fa_per_min": 0.0,
+            "latency_p50_ms": 50,
+            "latency_p95_ms": 40,
+        },
+    ]
+    c = choose(rows, min_recall=0.95, max_fa_per_min=1.0)
+    assert c["threshold"] == 0.7 and c["rule_met"]  # lowest p95 among the admissible
+    c = choose(rows, min_recall=0.99, max_fa_per_min=0.1)  # none admissible
+    assert c["threshold"] == 0.7 and not c["rule_met"]  # fewest FA, then highest recall
+
+
+def test_train_stores_the_operating_point_and_eval_writes_the_curve(
+    contact_ds: Path, tmp_path: Path
+) -> None:
+    import json
+
+    from omegaconf import OmegaConf
+
+    import snapfit.models as M
+    from snapfit.models.evaluate import main as evaluate_main
+    from snapfit.models.operating import GRID
+
+    proto = {"name": "causal", "window": 24, "lag_min_s": 0.03, "lag_max_s": 0.05}
+    cfg = {
+        "dataset": str(contact_ds),
+        "model": {"name": "threshold"},
+        "modality": {"name": "joint_velocity"},
+        "protocol": proto,
+        "split": {"name": "kfold", "k": 4, "fold": 0, "seed": 0},
+        "train": {"progress": False},
+        "event": {"tolerance_s": 0.3},
+    }
+    r = run(cfg, tmp_path / "r")
+    op = r["operating_point"]
+    assert len(op["curve"]) == len(GRID) and op["chosen"]["threshold"] in GRID
+    assert op["chosen"]["subset"] == "val" and "rule" in op["chosen"]
+    det = M.load(tmp_path / "r/checkpoint")
+    assert det.meta["operating_point"]["threshold"] == op["chosen"]["threshold"]
+    assert r["event_operating_point"]["threshold"] == op["chosen"]["threshold"]
+    ev = OmegaConf.create(
+        {
+            "checkpoint": str(tmp_path / "r/checkpoint"),
+            "dataset": str(contact_ds),
+            "split": {"name": "kfold", "k": 4, "fold": 0, "seed": 0},
+            "protocol": None,
+            "subset": "val",
+            "seed": 0,
+            "curve": str(tmp_path / "curve"),
+            "event": {"tolerance_s": 0.3},
+        }
+    )
+    s = evaluate_main(ev)
+    lines = (tmp_path / "curve.csv").read_text().splitlines()
+    assert lines[0] == "threshold,recall,fa_per_min,latency_p50_ms,latency_p95_ms"
+    assert len(lines) == 1 + len(GRID)
+    assert (tmp_path / "curve.png").read_bytes()[:4] == b"\x89PNG"
+    # on the same validation trials eval's rule picks what training stored
+    assert s["operating_curve"]["chosen"]["threshold"] == op["chosen"]["threshold"]
+    json.dumps(s)

@@ -24,6 +24,13 @@ def checkpoint_dir(path: str | None) -> Path:
     return p
 
 
+def loop_threshold(det: object) -> float:
+    """The checkpoint's stored threshold: its operating point from the latency vs
+    false-alarm curve when it has one (``meta.operating_point``), else its calibrated tau."""
+    op = getattr(det, "meta", {}).get("operating_point") or {}
+    return float(op["threshold"]) if op.get("threshold") is not None else float(det.threshold)
+
+
 class LoopDetector:
     """Uniform wrapper: ``step(t, sample, gate_open, onset) -> (p, event, step_seconds)``."""
 
@@ -49,7 +56,7 @@ class LoopDetector:
                     cfg.path,
                 )
             self.index = np.array([names.index(c) for c in det.channels])
-            self.threshold = float(det.threshold if cfg.threshold is None else cfg.threshold)
+            self.threshold = float(loop_threshold(det) if cfg.threshold is None else cfg.threshold)
             self.stream = StreamingDetector(
                 det, threshold=self.threshold, refractory_s=cfg.refractory_s
             )

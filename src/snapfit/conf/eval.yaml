@@ -11,5 +11,6 @@ dataset: ???
 subset: test          # which part of the split to evaluate: train | val | test
 seed: 0               # negative subsampling of the segmented protocol
 out: null             # optional metrics JSON path
+curve: null           # path stem: latency vs false-alarm curve on `subset` -> STEM.csv + STEM.png
 
-# event.* (tolerance_s, early_s, refractory_s): snapfit/models/config.py EventCfg
+# event.* (tolerance_s, early_s, refractory_s, min_recall, max_fa_per_min): snapfit/models/config.py EventCfg

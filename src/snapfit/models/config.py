@@ -60,10 +60,16 @@ class EventCfg:
     tolerance_s: float = 0.5  # an onset counts as detected by an event within this time after it
     early_s: float = 0.05  # ... or this much before it (annotation jitter)
     refractory_s: float = 1.0  # no second event within this time
+    # the operating point's rule (models/operating.py): lowest p95 latency with recall >=
+    # min_recall and <= max_fa_per_min false alarms per minute (issue 19's example rule)
+    min_recall: float = 0.95
+    max_fa_per_min: float = 1.0
 
     def __post_init__(self) -> None:
         _at_least("event", 0, tolerance_s=self.tolerance_s, early_s=self.early_s)
-        _at_least("event", 0, refractory_s=self.refractory_s)
+        _at_least("event", 0, refractory_s=self.refractory_s, max_fa_per_min=self.max_fa_per_min)
+        if not 0.0 <= self.min_recall <= 1.0:
+            raise SnapfitError(f"event.min_recall must be in [0, 1], got {self.min_recall}")
 
 
 SUBSETS = ("train", "val", "test")
@@ -78,6 +84,7 @@ class EvalConf:
     subset: str = "test"  # which part of the split to evaluate: train | val | test
     seed: int = 0  # negative subsampling of the segmented protocol
     out: str | None = None  # optional metrics JSON path
+    curve: str | None = None  # path stem: the latency vs false-alarm curve as STEM.csv + .png
     event: EventCfg = dataclasses.field(default_factory=EventCfg)
     split: Any = None
     protocol: Any = None  # null: the protocol the checkpoint was trained with

@@ -5,32 +5,13 @@ from __future__ import annotations
 import time
 from typing import Any
 
-import numpy as np
-from numpy.lib.stride_tricks import sliding_window_view
-
 from snapfit.errors import SnapfitError
 from snapfit.loaders.windows import WindowSet, onset_rows
 from snapfit.models.base import Detector
 from snapfit.models.config import EventCfg
 from snapfit.models.metrics import TrialEvents, detect_events, event_metrics, window_metrics
+from snapfit.models.streaming import stream_probabilities  # noqa: F401  (re-exported)
 from snapfit.structured import from_node
-
-
-def stream_probabilities(det: Detector, x: np.ndarray, batch: int = 4096) -> np.ndarray:
-    """p[n] for a trial's raw rows as the StreamingDetector would emit it (NaN for the
-    first T-1 rows), computed in batches: the streaming == batch equivalence is tested."""
-    T = det.window
-    p = np.full(len(x), np.nan)
-    if len(x) < T:
-        return p
-    z = det.normalizer(x)
-    view = sliding_window_view(z, T, axis=0).transpose(0, 2, 1)
-    out = [
-        det._proba_normed(np.ascontiguousarray(view[i : i + batch]))
-        for i in range(0, len(view), batch)
-    ]
-    p[T - 1 :] = np.concatenate(out)
-    return p
 
 
 def evaluate(det: Detector, test: WindowSet, event_cfg: Any, rate_hz: float) -> dict[str, Any]:
@@ -41,27 +22,35 @@ def evaluate(det: Detector, test: WindowSet, event_cfg: Any, rate_hz: float) -> 
     t1 = time.perf_counter()
     ev = from_node(EventCfg, event_cfg, "event")
     tol, early, refr = ev.tolerance_s, ev.early_s, ev.refractory_s
-    trials = []
+    op = (det.meta.get("operating_point") or {}).get("threshold")
+    thresholds = {
+        "event": det.threshold,
+        **({"event_operating_point": op} if op is not None else {}),
+    }
+    trials: dict[str, list[TrialEvents]] = {k: [] for k in thresholds}
     meta = test.trials.set_index("trial_id", drop=False)
     for tid in sorted(test.trial_rows):
         x = test.trial(tid)
         ps = stream_probabilities(det, x)
-        rows = detect_events(ps, det.threshold, rate_hz, refr)
         row = meta.loc[tid]
-        onsets = onset_rows(row["snap_times"], rate_hz) / rate_hz
-        trials.append(
-            TrialEvents(
-                int(tid),
-                str(row["part"]),
-                [float(s) for s in onsets],
-                len(x) / rate_hz,
-                [float(r) / rate_hz for r in rows],
+        onsets = [float(s) for s in onset_rows(row["snap_times"], rate_hz) / rate_hz]
+        for key, thr in thresholds.items():
+            rows = detect_events(ps, thr, rate_hz, refr)
+            trials[key].append(
+                TrialEvents(
+                    int(tid),
+                    str(row["part"]),
+                    onsets,
+                    len(x) / rate_hz,
+                    [float(r) / rate_hz for r in rows],
+                )
             )
-        )
-    event = event_metrics(trials, tol, early)
-    event["refractory_s"] = refr
-    timing = {"window_eval_s": t1 - t0, "event_eval_s": time.perf_counter() - t1}
-    return {"window": window, "event": event, "timing": timing}
+    out: dict[str, Any] = {"window": window}
+    for key, thr in thresholds.items():
+        out[key] = event_metrics(trials[key], tol, early)
+        out[key].update(refractory_s=refr, threshold=float(thr))
+    out["timing"] = {"window_eval_s": t1 - t0, "event_eval_s": time.perf_counter() - t1}
+    return out
 
 
 def main(cfg: Any) -> dict[str, Any]:
@@ -98,6 +87,17 @@ def main(cfg: Any) -> dict[str, Any]:
     test = build_windows(ds, ds.trials.loc[ids], det.channels, proto, int(cfg.seed))
     event = OmegaConf.to_container(cfg.event, resolve=True)
     result = evaluate(det, test, event, ds.sample_rate_hz)
+    if cfg.get("curve"):
+        from snapfit.models import operating
+
+        ev = from_node(EventCfg, event, "event")
+        rows = operating.curve(
+            det, test, ds.sample_rate_hz, ev.tolerance_s, ev.early_s, ev.refractory_s
+        )
+        chosen = operating.choose(rows, ev.min_recall, ev.max_fa_per_min)
+        csv, png = operating.write(rows, chosen, Path(str(cfg.curve)))
+        result["operating_curve"] = {"subset": str(cfg.subset), "chosen": chosen, "rows": rows}
+        print(f"wrote {csv} and {png} (rule's threshold on {cfg.subset}: {chosen['threshold']:g})")
     result["config"] = OmegaConf.to_container(cfg, resolve=True)
     result["model"] = {"name": det.name, "hparams": det.hparams, "channels": det.channels}
     result = strict_json(result)

@@ -16,6 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 
 from snapfit.errors import SnapfitError
 from snapfit.models.base import Detector
@@ -90,3 +91,20 @@ class StreamingDetector:
         out = [self.step(s) for s in np.asarray(samples)]
         p = np.array([o.p for o in out])
         return p, np.flatnonzero([o.event for o in out])
+
+
+def stream_probabilities(det: Detector, x: np.ndarray, batch: int = 4096) -> np.ndarray:
+    """p[n] for a trial's raw rows as the StreamingDetector would emit it (NaN for the
+    first T-1 rows), computed in batches: the streaming == batch equivalence is tested."""
+    T = det.window
+    p = np.full(len(x), np.nan)
+    if len(x) < T:
+        return p
+    z = det.normalizer(x)
+    view = sliding_window_view(z, T, axis=0).transpose(0, 2, 1)
+    out = [
+        det._proba_normed(np.ascontiguousarray(view[i : i + batch]))
+        for i in range(0, len(view), batch)
+    ]
+    p[T - 1 :] = np.concatenate(out)
+    return p

@@ -95,9 +95,11 @@ def run(cfg: Any, out_dir: Path) -> dict[str, Any]:
     t1 = time.perf_counter()
     history = det.fit(sets["train"], sets["val"], tcfg, test=sets["test"])
     t_fit = time.perf_counter() - t1
+    op = operating_point(det, sets["val"], _node(cfg, "event"), prep["dataset"].sample_rate_hz)
     result = evaluate(det, sets["test"], _node(cfg, "event"), prep["dataset"].sample_rate_hz)
     epochs = [h for h in history if "train_s" in h]
     result["history"] = history
+    result["operating_point"] = op
     result["counts"] = {
         k: {"trials": len(prep["ids"][k]), "windows": len(s), "positives": s.positives}
         for k, s in sets.items()
@@ -120,6 +122,21 @@ def run(cfg: Any, out_dir: Path) -> dict[str, Any]:
     result = strict_json(result)
     _write_results(det, result, out_dir)
     return result
+
+
+def operating_point(det: Any, val: Any, event_cfg: Any, rate_hz: float) -> dict[str, Any]:
+    """The threshold the rule picks from the validation trials' latency vs false-alarm
+    curve (``models/operating.py``), stored in the checkpoint's ``meta.operating_point``
+    (what the closed loop uses by default); returns the chosen point and the curve."""
+    from snapfit.models import operating
+    from snapfit.models.config import EventCfg
+    from snapfit.structured import from_node
+
+    ev = from_node(EventCfg, event_cfg, "event")
+    rows = operating.curve(det, val, rate_hz, ev.tolerance_s, ev.early_s, ev.refractory_s)
+    chosen = {**operating.choose(rows, ev.min_recall, ev.max_fa_per_min), "subset": "val"}
+    det.meta["operating_point"] = chosen
+    return {"chosen": chosen, "curve": rows}
 
 
 def _write_results(det: Any, result: dict[str, Any], out_dir: Path) -> None:

@@ -7,7 +7,8 @@ name: checkpoint
 label: checkpoint
 path: ???
 refractory_s: 1.0
-# Alarm threshold on p. In the loop a false alarm halts the insertion (premature_halt) and
-# a later alarm costs only milliseconds, so the loop runs at a precision operating point,
-# not at the window-F1 tau the checkpoint was calibrated to; null = the checkpoint's tau.
-threshold: 0.9
+# Alarm threshold on p. null (the default): the checkpoint's own threshold, i.e. its
+# operating point (chosen by `snapfit train` on the validation trials' latency vs
+# false-alarm curve, rule in snapfit/models/operating.py) when it stores one, else its
+# window-F1 tau. A number here overrides it (the loop used a fixed 0.9 before issue 19).
+threshold: null
