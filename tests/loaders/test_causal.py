@@ -43,6 +43,13 @@ def test_lag_min_is_the_filter_group_delay_plus_one_sample() -> None:
     # the last positive window ends <= 50 ms after the onset
     assert round(p.lag_max_s * rate) / rate <= 0.05 + 1e-12
     assert p.name == "causal"
+    # the Python API's Protocol(name="causal") has the same lags as the YAML option
+    api = Protocol(name="causal")
+    assert (api.lag_min_s, api.lag_max_s) == (p.lag_min_s, p.lag_max_s)
+    assert (Protocol(name="streaming").lag_min_s, Protocol(name="streaming").lag_max_s) == (
+        0.0,
+        0.25,
+    )
 
 
 def test_positives_only_while_the_onset_is_fresh() -> None:

@@ -68,7 +68,7 @@ def overlap_stats(ds: Dataset, proto: Protocol) -> dict[str, float]:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m snapfit.benchmarks.realism")
     ap.add_argument("dataset")
-    ap.add_argument("--protocol", default="segmented", choices=["segmented", "streaming"])
+    ap.add_argument("--protocol", default="segmented", choices=["segmented", "streaming", "causal"])
     args = ap.parse_args(argv)
     stats = overlap_stats(Dataset(args.dataset), Protocol(name=args.protocol))
     for k, v in stats.items():

@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--batch", type=int, default=64)
     ap.add_argument("--channels", default="all", help="a modality name or 'all'")
-    ap.add_argument("--protocol", default="segmented", choices=("segmented", "streaming"))
+    ap.add_argument("--protocol", default="segmented", choices=("segmented", "streaming", "causal"))
     ap.add_argument("--epochs", type=int, default=2, help="epochs (workers persist)")
     args = ap.parse_args(argv)
 

@@ -11,6 +11,9 @@ from snapfit.errors import SnapfitError
 from snapfit.structured import from_node
 
 PROTOCOLS = ("segmented", "streaming", "causal")
+#: default (lag_min_s, lag_max_s) per protocol; causal: anti-alias group delay + one sample
+#: rounded up to whole samples, and the last positive window <= 50 ms after the onset
+LAGS = {"streaming": (0.0, 0.25), "causal": (0.03, 0.05)}
 
 
 @dataclass  # not frozen: also the hydra schema of the protocol group
@@ -26,9 +29,10 @@ class Protocol:
     neg_stride: int = 1
     guard_s: float = 0.1  # clearance of negatives from any transient
     neg_per_trial: int | None = None
-    # streaming and causal (positive iff lag_min_s <= window end - onset <= lag_max_s)
-    lag_min_s: float = 0.0
-    lag_max_s: float = 0.25
+    # streaming and causal (positive iff lag_min_s <= window end - onset <= lag_max_s);
+    # None: the protocol's own (LAGS; causal's derivation in conf/protocol/causal.yaml)
+    lag_min_s: float | None = None
+    lag_max_s: float | None = None
     stride: int = 1
     # causal: windows whose onset lag is in [0, lag_min_s) (not yet visible) or in
     # (lag_max_s, lag_max_s + gap_s] (just too old) are left out, neither positive nor
@@ -40,6 +44,9 @@ class Protocol:
     def __post_init__(self) -> None:
         if self.name not in PROTOCOLS:
             raise SnapfitError(f"unknown protocol {self.name!r} (choose from {PROTOCOLS})")
+        lo, hi = LAGS.get(self.name, LAGS["streaming"])
+        self.lag_min_s = lo if self.lag_min_s is None else self.lag_min_s
+        self.lag_max_s = hi if self.lag_max_s is None else self.lag_max_s
         if self.window < 4:
             raise SnapfitError(f"window must be at least 4 samples, got {self.window}")
         for k in ("pos_stride", "neg_stride", "stride"):

@@ -4,7 +4,8 @@
 # (lag_max_s, lag_max_s + gap_s] are left out; every other window of the trial is a negative,
 # and those with first contact, release, stop, fracture or a confounder in their last hard_s
 # are kept however neg_stride / neg_per_trial thin the rest.
-# other values and sources: snapfit/loaders/config.py Protocol
+# other values and sources: snapfit/loaders/config.py Protocol (LAGS holds the same two
+# lags as the Python API's default for name=causal; tests/loaders/test_causal.py checks both)
 defaults:
   - protocol_schema
   - _self_
