@@ -132,3 +132,25 @@ def test_train_stores_the_operating_point_and_eval_writes_the_curve(
     # on the same validation trials eval's rule picks what training stored
     assert s["operating_curve"]["chosen"]["threshold"] == op["chosen"]["threshold"]
     json.dumps(s)
+
+
+def test_max_windows_keeps_the_hard_negatives(contact_ds: Path) -> None:
+    import numpy as np
+
+    from snapfit.loaders import Protocol, build_windows
+    from snapfit.loaders.windows import window_index
+
+    ds = open_dataset(contact_ds)
+    proto = Protocol(name="causal", window=24)
+    idx = window_index(ds.trials.sort_values("trial_id"), proto, ds.sample_rate_hz)
+    n_hard, n_pos = int(idx["hard"].sum()), int(idx["label"].sum())
+    assert n_hard >= 2 * 10 * 19  # contact + release, 10 windows each, most trials
+    cap = n_pos + n_hard + 30
+    ws = build_windows(ds, ds.trials, ds.modality_channels("joint_velocity"), proto, 0, cap)
+    assert len(ws) == cap and ws.positives == n_pos
+    # every hard negative survived: its (trial, start) is still in the set
+    offs = {t: r0 for t, (r0, _) in ws.trial_rows.items()}
+    kept = {(int(t), int(s) - offs[int(t)]) for t, s in zip(ws.trial_ids, ws.starts, strict=True)}
+    hard = idx[idx["hard"]]
+    assert {(int(t), int(s)) for t, s in zip(hard["trial_id"], hard["start"], strict=True)} <= kept
+    assert np.isin(ws.labels, [0, 1]).all()

@@ -67,6 +67,14 @@ def hard_negative_times(extra: Any) -> list[float]:
     return sorted(out)
 
 
+def _recent(end: np.ndarray, events: np.ndarray | None, rows: int) -> np.ndarray:
+    """Windows (by end row) with one of ``events`` among their last ``rows`` rows."""
+    out = np.zeros(len(end), bool)
+    for h in () if events is None else events:
+        out |= (end - h >= 0) & (end - h < rows)
+    return out
+
+
 def _causal(
     n: int,
     onsets: np.ndarray,
@@ -93,11 +101,7 @@ def _causal(
         out |= ((lag >= 0) & (lag < lo)) | ((lag > hi) & (lag <= hi + gap))
     out &= ~pos
     neg = ~pos & ~out
-    is_hard = np.zeros(len(starts), bool)
-    for h in () if hard is None else hard:
-        lag = end - h
-        is_hard |= (lag >= 0) & (lag < recent)
-    is_hard &= neg
+    is_hard = _recent(end, hard, recent) & neg
     easy = np.flatnonzero(neg & ~is_hard)[:: proto.neg_stride]
     if proto.neg_per_trial is not None and len(easy) > proto.neg_per_trial:
         rng = rng if rng is not None else np.random.default_rng(0)
@@ -172,7 +176,7 @@ def window_index(
 
     No samples are read, so the torch Dataset can index a dataset larger than RAM.
     """
-    tids, starts, labels, counts = [], [], [], []
+    tids, starts, labels, counts, hards = [], [], [], [], []
     causal = proto.name == "causal"
     extras = trials["extra"] if causal and "extra" in trials else [None] * len(trials)
     for tid, n, snaps, extra in zip(
@@ -183,6 +187,9 @@ def window_index(
         rng = np.random.default_rng([seed, int(tid)]) if proto.neg_per_trial else None
         hard = onset_rows(hard_negative_times(extra), rate_hz) if causal else None
         a, lab = label_trial(int(n), onset_rows(snaps, rate_hz), proto, rate_hz, rng, hard)
+        hards.append(
+            _recent(a + proto.window - 1, hard, round(proto.hard_s * rate_hz)) & (lab == 0)
+        )
         starts.append(a)
         labels.append(lab)
         counts.append(len(a))
@@ -195,6 +202,9 @@ def window_index(
             "start": np.concatenate(starts) if starts else np.empty(0, np.int64),
             "label": np.concatenate(labels) if labels else np.empty(0, np.int8),
             "part": parts,
+            # causal: a negative with a hard-negative event in its last hard_s (kept by
+            # every thinning); False for the other protocols
+            "hard": np.concatenate(hards) if hards else np.empty(0, bool),
         }
     )
 
@@ -302,19 +312,26 @@ def build_windows(
         trials,
     )
     if max_windows is not None and len(ws) > max_windows:
-        ws = ws.subset(thin_negatives(ws.labels, max_windows, seed))
+        ws = ws.subset(thin_negatives(ws.labels, max_windows, seed, idx["hard"].to_numpy(bool)))
     return ws
 
 
-def thin_negatives(labels: np.ndarray, max_windows: int, seed: int) -> np.ndarray:
+def thin_negatives(
+    labels: np.ndarray, max_windows: int, seed: int, hard: np.ndarray | None = None
+) -> np.ndarray:
     """Indices of at most ``max_windows`` windows: every positive and a seeded sample of
     negatives; should positives exceed half the cap, they are sampled down to half so
-    that both classes remain."""
+    that both classes remain. ``hard`` negatives (causal) are kept before the sample is
+    drawn from the others (they alone may take the negatives' share of the cap)."""
     pos = np.flatnonzero(labels == 1)
-    neg = np.flatnonzero(labels == 0)
+    hard = np.zeros(len(labels), bool) if hard is None else np.asarray(hard, bool)
+    neg = np.flatnonzero((labels == 0) & ~hard)
+    must = np.flatnonzero((labels == 0) & hard)
     rng = np.random.default_rng([seed, 7])
-    if len(pos) > max_windows // 2 and len(neg) > 0:
+    if len(pos) > max_windows // 2 and len(neg) + len(must) > 0:
         pos = np.sort(rng.choice(pos, max_windows // 2, replace=False))
     n_neg = max(max_windows - len(pos), 0)
-    keep_neg = rng.choice(neg, min(n_neg, len(neg)), replace=False)
-    return np.sort(np.concatenate([pos, keep_neg]))
+    if len(must) > n_neg:
+        must = np.sort(rng.choice(must, n_neg, replace=False))
+    keep_neg = rng.choice(neg, min(n_neg - len(must), len(neg)), replace=False)
+    return np.sort(np.concatenate([pos, must, keep_neg]))
