@@ -53,6 +53,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "part": r0["part"],
         "controller": r0["controller"],
         "detector": r0["detector"],
+        "detector_threshold": r0.get("detector_threshold"),
         "vic_schedule": r0["vic_schedule"],
         "overtravel_mm": r0.get("overtravel_mm", float("nan")),
         "trials": n,

@@ -298,6 +298,8 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
         "part": c.part,
         "controller": ctl.name,
         "detector": c.detector.label,
+        # the alarm threshold the loop used (the checkpoint's unless detector.threshold=)
+        "detector_threshold": float(det.threshold) if np.isfinite(det.threshold) else None,
         "vic_schedule": c.vic.schedule,
         "seed": c.seed,
         "misalignment_mm": float(np.linalg.norm(lateral) * 1e3),
