@@ -57,3 +57,7 @@ def test_a_stored_operating_point_is_the_default(checkpoint: Path, tmp_path: Pat
     (ck / "config.json").write_text(json.dumps(cfg))
     assert _loop_detector(f"detector.path={ck}").threshold == pytest.approx(0.61)
     assert _loop_detector(f"detector.path={ck}", "detector.threshold=0.2").threshold == 0.2
+    # an operating point that chose nothing (no onsets in validation): the checkpoint's tau
+    cfg["meta"]["operating_point"] = {"threshold": None, "rule": "test"}
+    (ck / "config.json").write_text(json.dumps(cfg))
+    assert _loop_detector(f"detector.path={ck}").threshold == pytest.approx(0.37)

@@ -82,6 +82,8 @@ def test_choose_follows_the_stated_rule() -> None:
     assert c["threshold"] == 0.7 and c["rule_met"]  # lowest p95 among the admissible
     c = choose(rows, min_recall=0.99, max_fa_per_min=0.1)  # none admissible
     assert c["threshold"] == 0.7 and not c["rule_met"]  # fewest FA, then highest recall
+    none = [{**r, "recall": None, "latency_p50_ms": None, "latency_p95_ms": None} for r in rows]
+    assert choose(none, 0.95, 1.0)["threshold"] is None  # no onset: nothing chosen
 
 
 def test_train_stores_the_operating_point_and_eval_writes_the_curve(

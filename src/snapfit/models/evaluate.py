@@ -97,7 +97,7 @@ def main(cfg: Any) -> dict[str, Any]:
         chosen = operating.choose(rows, ev.min_recall, ev.max_fa_per_min)
         csv, png = operating.write(rows, chosen, Path(str(cfg.curve)))
         result["operating_curve"] = {"subset": str(cfg.subset), "chosen": chosen, "rows": rows}
-        print(f"wrote {csv} and {png} (rule's threshold on {cfg.subset}: {chosen['threshold']:g})")
+        print(f"wrote {csv} and {png} (rule's threshold on {cfg.subset}: {chosen['threshold']})")
     result["config"] = OmegaConf.to_container(cfg, resolve=True)
     result["model"] = {"name": det.name, "hparams": det.hparams, "channels": det.channels}
     result = strict_json(result)

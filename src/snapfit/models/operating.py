@@ -8,8 +8,10 @@ events fire by the StreamingDetector's rule (``detect_events``) and are scored p
 The rule (``choose``): among thresholds with recall >= ``min_recall`` and false alarms
 per minute <= ``max_fa_per_min``, the lowest p95 latency (ties: fewer false alarms, then
 the higher threshold). When none qualifies: the fewest false alarms per minute, then the
-highest recall, then the lowest p95 latency (in the loop a false alarm halts the
-insertion; a late alarm costs milliseconds). ``rule_met`` says which case applied.
+highest recall, then the lowest p95 latency, then the higher threshold (in the loop a
+false alarm halts the insertion; a late alarm costs milliseconds). ``rule_met`` says
+which case applied. Trials without any onset choose nothing (``threshold`` None: the
+checkpoint keeps its window-F1 tau as its only threshold).
 """
 
 from __future__ import annotations
@@ -82,6 +84,12 @@ def choose(rows: list[dict], min_recall: float, max_fa_per_min: float) -> dict[s
     """The rule's row (module docstring), with ``rule`` and ``rule_met`` added."""
     if not rows:
         raise ValueError("empty operating curve")
+    rule = (
+        f"lowest p95 latency with recall >= {min_recall:g} and <= {max_fa_per_min:g} FA/min; "
+        "else fewest FA/min, highest recall, lowest p95, higher threshold"
+    )
+    if all(r["recall"] is None for r in rows):  # no onset in these trials: nothing to choose
+        return {"threshold": None, "rule": rule, "rule_met": False, "note": "no snap onsets"}
 
     def num(v: float | None, missing: float) -> float:
         return missing if v is None or (isinstance(v, float) and math.isnan(v)) else float(v)
@@ -107,12 +115,9 @@ def choose(rows: list[dict], min_recall: float, max_fa_per_min: float) -> dict[s
                 num(r["fa_per_min"], math.inf),
                 -num(r["recall"], 0.0),
                 num(r["latency_p95_ms"], math.inf),
+                -r["threshold"],
             ),
         )
-    rule = (
-        f"lowest p95 latency with recall >= {min_recall:g} and <= {max_fa_per_min:g} FA/min; "
-        "else fewest FA/min, highest recall, lowest p95"
-    )
     return {**best, "rule": rule, "rule_met": bool(ok)}
 
 
@@ -137,7 +142,7 @@ def write(rows: list[dict], chosen: dict[str, Any] | None, stem: Path) -> tuple[
     for key, lab in (("latency_p50_ms", "p50"), ("latency_p95_ms", "p95")):
         a.plot(fa, [np.nan if r[key] is None else r[key] for r in rows], "o-", ms=3, label=lab)
     b.plot(fa, [np.nan if r["recall"] is None else r["recall"] for r in rows], "o-", ms=3)
-    if chosen is not None:
+    if chosen is not None and chosen.get("threshold") is not None:
         a.axvline(chosen["fa_per_min"], color="k", lw=0.8, ls=":")
         b.axvline(chosen["fa_per_min"], color="k", lw=0.8, ls=":")
         a.set_title(f"chosen tau = {chosen['threshold']:g}", fontsize=9)
