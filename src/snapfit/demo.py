@@ -160,6 +160,7 @@ def main(cfg: DictConfig) -> dict[str, Any]:
         "controller=position,impedance,vic",
         "detector=checkpoint",
         f"detector.path={work / 'snapnet-hold'}",
+        f"detector.threshold={cfg.closedloop_threshold}",
         f"trials={cfg.closedloop_trials}",
         f"seed={cfg.seed}",
         f"workers={cfg.workers}",

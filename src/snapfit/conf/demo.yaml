@@ -10,6 +10,10 @@ out: report            # the report directory (replaced as a whole at the end)
 seed: 0                # one seed for every stage: same seed -> same numbers
 preset: quick          # dataset + bench scale (conf/preset/<name>.yaml)
 closedloop_trials: 5   # lens-frame episodes per insertion scheme (paper: 15)
+closedloop_threshold: 0.9  # the loop's alarm level for this SnapNet. The checkpoint's own
+                       # operating point (the detector default) is chosen on the hold-role
+                       # validation trials, of which the quick preset has too few: it picked
+                       # 0.1 and VIC halted on false alarms in 5 of 5 episodes (this session)
 snapnet_train:         # the closed loop's SnapNet (trained on hold-role trials, every window:
   epochs: 40           # a 4000-window cap gave a detector that false-triggered before contact
   patience: 10         # in every episode). It ends by early stopping on validation F1 (epoch
