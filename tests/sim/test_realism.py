@@ -75,9 +75,7 @@ def test_accelerometer_rings_at_the_structural_mode_after_a_tap():
     az = np.asarray(data["acc_z"], float)
     before, after = az[20:48], az[52:100]
     assert np.std(after) > 20 * np.std(before)  # the tap excites the hand
-    mode = S.StructuralMode(
-        **{k: v for k, v in w.robot.raw["structure"].items() if k != "link_side"}
-    )
+    mode = S.StructuralMode(**w.robot.raw["structure"])
     assert abs(_line_hz(after) - mode.freq_hz) < 3.0, (_line_hz(after), mode.freq_hz)
 
 

@@ -193,8 +193,16 @@ def _jacobian(w: World, d: mujoco.MjData) -> np.ndarray:
     return np.vstack([jp[:, :nj], jr[:, :nj]])
 
 
-def _half_sine(t: float, t0: float, dur: float) -> float:
-    return math.sin(math.pi * (t - t0) / dur) if t0 <= t < t0 + dur else 0.0
+def _bump_forces(bumps, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per-step bump force [N] (n, 3) on the hand housing and on the fingers/part below the
+    load cell (which the cell reads), from the half-sine pulses of ``Events.bumps``."""
+    hand, tool = np.zeros((n, 3)), np.zeros((n, 3))
+    t = np.arange(n) * TIMESTEP
+    for tb, dur, fbx, fby, fbz, *where in bumps:
+        on = (t >= tb) & (t < tb + dur)
+        h = np.sin(np.pi * (t[on] - tb) / dur)
+        (tool if where and where[0] else hand)[on] += h[:, None] * np.array([fbx, fby, fbz])
+    return hand, tool
 
 
 def _start_posture(w: World, spec: TrialSpec) -> np.ndarray:
@@ -274,6 +282,9 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
     sens = np.zeros((n_max, ns))
     tau_app = np.zeros((n_max, nj))
     phys = np.zeros((n_max, PHYS_COLS))
+    bump_hand, bump_tool = _bump_forces(ev.bumps, n_max)
+    if spec.drive_nuisance:  # drawn in one go: the same stream as one draw per step
+        chatter_steps = chatter * rng.standard_normal((n_max, nj))
 
     xp = d.xpos
     xf = d.xfrc_applied
@@ -363,24 +374,13 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
             xf[mb, 0] = -fpx
             xf[mb, 1] = -fpy
             xf[mb, 2] = -fpz
-        bx = by = bz = 0.0
-        bump_hand = [0.0, 0.0, 0.0]
-        bump_tool = [0.0, 0.0, 0.0]
-        for tb, dur, fbx, fby, fbz, *where in ev.bumps:
-            h = _half_sine(t, tb, dur)
-            if h:
-                # on the hand housing (above the load cell) or on the fingers/part (below it:
-                # the cell reads it)
-                tgt = bump_tool if where and where[0] else bump_hand
-                tgt[0], tgt[1], tgt[2] = tgt[0] + h * fbx, tgt[1] + h * fby, tgt[2] + h * fbz
-                bx, by, bz = bx + h * fbx, by + h * fby, bz + h * fbz
-        xf[hand, :3] = bump_hand
-        xf[cell, :3] = bump_tool
+        xf[hand, :3] = bump_hand[k]
+        xf[cell, :3] = bump_tool[k]
         ctl.apply()
         if spec.drive_nuisance:
             q = d.qpos[:nj]
             d.qfrc_applied[:nj] += r_amp * np.sin(r_freq * q + r_phase) - r_zero
-            d.qfrc_applied[:nj] += chatter * rng.standard_normal(nj)
+            d.qfrc_applied[:nj] += chatter_steps[k]
         mujoco.mj_step2(m, d)
         sens[k] = d.sensordata
         tau_app[k] = d.qfrc_applied[:nj]
@@ -392,7 +392,8 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
         row[4] = fy
         # force on the tool from outside: the part's reaction (role insert) or the mate's
         tool_f = (fpx, fpy, fpz) if insert else (-fpx, -fpy, -fpz)
-        row[TOOL_F] = (tool_f[0] + bx, tool_f[1] + by, tool_f[2] + bz)
+        row[TOOL_F] = tool_f
+        row[TOOL_F] += bump_hand[k] + bump_tool[k]
         row[GRIP] = grip
         row[TAP] = law.last_tap
         row[TIP] = d.site_xpos[ctl.site]

@@ -49,13 +49,11 @@ def sensorize(log: RawLog, w: World, spec: TrialSpec, sensor_cfg: dict[str, Any]
     struct = w.robot.raw.get("structure")
     R = log.rot if log.rot is not None else np.eye(3)  # the tool keeps its orientation
     if struct is not None and log.jac is not None:
-        struct = dict(struct)
-        link_side = bool(struct.pop("link_side", True))
         mode = S.StructuralMode(**struct)
         _, yd, ydd = mode.response(log.phys[:, TOOL_F])
         acc_true += ydd @ R  # world -> sensor frame (R's columns: sensor axes in world)
         f_meas += w.tool_mass * (ydd @ R)
-        if link_side:  # sensors after the gear see its deflection; motor-side ones do not
+        if mode.link_side:  # sensors after the gear see its deflection; motor-side do not
             Jp = log.jac[:3]
             qd += yd @ np.linalg.pinv(Jp).T
             tau_motor -= mode.m_eff_kg * (ydd @ Jp)  # the joints carry the mode's inertia

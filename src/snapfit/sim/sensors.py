@@ -334,6 +334,7 @@ class StructuralMode:
     lever_m: float
     m_eff_kg: float
     zeta: float
+    link_side: bool = True  # joint sensors after the gear see the deflection (motor-side: not)
 
     @property
     def omega(self) -> float:
@@ -382,11 +383,10 @@ def log_drift(f: np.ndarray, per_decade: float, threshold: float = 0.1) -> np.nd
     if per_decade <= 0.0:
         return f
     loaded = f > threshold
-    t_load = np.zeros(len(f))
-    run = 0
-    for i, on in enumerate(loaded):
-        run = run + 1 if on else 0
-        t_load[i] = run / PHYS_HZ
+    idx = np.arange(len(f))
+    # samples since the last unloaded one (a run-length counter, without a per-sample loop)
+    last_off = np.maximum.accumulate(np.where(loaded, -1, idx))
+    t_load = np.where(loaded, idx - last_off, 0) / PHYS_HZ
     return f * (1.0 + per_decade * np.log10(1.0 + t_load))
 
 
