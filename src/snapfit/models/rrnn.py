@@ -18,6 +18,7 @@ from torch import nn
 
 from snapfit.models.base import TorchDetector
 from snapfit.models.config import RRNNParams, hparam_defaults
+from snapfit.models.gru_kernel import gru_sequence
 
 
 class RRNNModule(nn.Module):
@@ -33,8 +34,7 @@ class RRNNModule(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:  # [B, T, C] -> [B]
         h = self.proj(x)
         for norm, gru in zip(self.norms, self.grus, strict=True):
-            out, _ = gru(norm(h))
-            h = h + out
+            h = h + gru_sequence(gru, norm(h))  # nn.GRU's outputs, fused kernel on CPU
         return self.head(h[:, -1]).squeeze(-1)
 
 

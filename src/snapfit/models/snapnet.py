@@ -29,6 +29,7 @@ from torch import nn
 from snapfit.errors import SnapfitError
 from snapfit.models.base import Streamer, TorchDetector
 from snapfit.models.config import SnapNetParams, hparam_defaults
+from snapfit.models.gru_kernel import gru_sequence
 
 
 class SnapNetModule(nn.Module):
@@ -69,11 +70,8 @@ class SnapNetModule(nn.Module):
         if self.conv is not None:
             s = F.relu(self.conv(s))  # [BJ, d_c, T']
         s = s.transpose(1, 2)  # [BJ, T', F]
-        if self.gru is not None:
-            _, h = self.gru(s)
-            e = h[-1]
-        else:
-            e = s.amax(1)
+        # the GRU's final state (by the fused kernel on CPU), or max over time without it
+        e = s.amax(1) if self.gru is None else gru_sequence(self.gru, s, last_only=True)
         return e.reshape(B, J, -1)
 
     def pool(self, e: torch.Tensor) -> torch.Tensor:

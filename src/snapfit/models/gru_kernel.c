@@ -1,0 +1,233 @@
+/* One GRU layer (PyTorch's equations and gate order r, z, n), forward and backward,
+ * fused per sequence: each sequence's hidden state, its 3H gate pre-activations and
+ * W_hh (3H x H floats, 12 KB at H = 32) stay in L1 for all T steps, instead of the
+ * ~10 separate tensor ops per step (each a full pass over N x 3H floats) that nn.GRU
+ * and its autograd graph run. Built by gru_kernel.py with the system C compiler.
+ *
+ *   r = sigma(gi_r + W_hr h + b_hr)     z = sigma(gi_z + W_hz h + b_hz)
+ *   n = tanh(gi_n + r * (W_hn h + b_hn))    h' = (1 - z) * n + z * h
+ *
+ * gi [N, T, 3H] holds x W_ih^T + b_ih, and the weight gradients are GEMMs over what
+ * backward writes (dgi, dgh): both stay in torch, which does large GEMMs well. Every
+ * array is contiguous float32, row-major; H is a multiple of BLK. Sequences are
+ * independent and run in order, so results do not depend on scheduling.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define BLK 16 /* one 512-bit register of floats: the accumulators live in registers */
+
+/* exp(x) for float32, Cephes' expf (range reduction by ln 2, degree-6 polynomial,
+ * relative error ~1e-7, i.e. float rounding). Inline so the gate loops vectorise;
+ * glibc's vector expf is a call per 8 floats and was most of the step's time. */
+static inline float exp_(float x) {
+    x = fminf(fmaxf(x, -87.0f), 88.0f);
+    const float n = floorf(x * 1.44269504088896341f + 0.5f);
+    float r = x - n * 0.693359375f;
+    r = r + n * 2.12194440e-4f;
+    const float r2 = r * r;
+    float p = 1.9875691500e-4f;
+    p = p * r + 1.3981999507e-3f;
+    p = p * r + 8.3334519073e-3f;
+    p = p * r + 4.1665795894e-2f;
+    p = p * r + 1.6666665459e-1f;
+    p = p * r + 5.0000001201e-1f;
+    p = p * r2 + r + 1.0f;
+    union { int i; float f; } s;
+    s.i = ((int)n + 127) << 23;
+    return p * s.f;
+}
+static inline float sigm(float x) { return 1.0f / (1.0f + exp_(-x)); }
+static inline float tanh_(float x) { return 2.0f / (1.0f + exp_(-2.0f * x)) - 1.0f; }
+
+/* GCC/Clang vector extension: 16 floats, unaligned loads; lowered to whatever the
+ * target has (one zmm register with AVX-512, two ymm with AVX2). */
+typedef float v16 __attribute__((vector_size(64), aligned(4)));
+#define LD(p) (*(const v16 *)(p))
+#define MAXB 12 /* accumulator registers: G / BLK for H <= 64 */
+
+/* out[0:G] = b + sum_k wT[k, :] v[k], where wT [K, G] (row k holds column k of W). The
+ * G/BLK accumulators stay in registers across k when K and G are constants (the
+ * callers below are instantiated for the common H). */
+static inline __attribute__((always_inline)) void matvec_T(
+    int K, int G, const float *restrict wT, const float *restrict b,
+    const float *restrict v, float *restrict out) {
+    if (G / BLK > MAXB) { /* wide layers: one block at a time */
+        for (int jb = 0; jb < G; jb += BLK) {
+            v16 acc = LD(b + jb);
+            for (int k = 0; k < K; k++) acc += LD(wT + (size_t)k * G + jb) * v[k];
+            *(v16 *)(out + jb) = acc;
+        }
+        return;
+    }
+    /* U partial sums over k: at least 8 independent FMA chains (2 FMA units x ~4
+     * cycles latency), or a narrow output (backward: 2 blocks over K = 96) would wait
+     * on its own accumulators */
+    enum { U = 4 };
+    v16 acc[U][MAXB];
+    const int nb = G / BLK;
+    const int u = nb >= 8 ? 1 : (nb >= 4 ? 2 : U);
+    for (int p = 0; p < u; p++)
+        for (int q = 0; q < nb; q++) acc[p][q] = p ? (v16){0} : LD(b + q * BLK);
+    int k = 0;
+    for (; k + u <= K; k += u)
+        for (int p = 0; p < u; p++) {
+            const float vk = v[k + p];
+            const float *w = wT + (size_t)(k + p) * G;
+            for (int q = 0; q < nb; q++) acc[p][q] += LD(w + q * BLK) * vk;
+        }
+    for (; k < K; k++)
+        for (int q = 0; q < nb; q++) acc[0][q] += LD(wT + (size_t)k * G + q * BLK) * v[k];
+    for (int q = 0; q < nb; q++) {
+        v16 a = acc[0][q];
+        for (int p = 1; p < u; p++) a += acc[p][q];
+        *(v16 *)(out + q * BLK) = a;
+    }
+}
+
+/* x: element (s, t, f) at x[s*sxn + t*sxt + f*sxf], so conv outputs [N, F, T] are read
+ * as they are (no transposed copy). wihT [F, 3H] = W_ih^T and whT [H, 3H] = W_hh^T: the
+ * input projection runs here too, so no [N, T, 3H] array is written to memory.
+ * hs [N, T, H] receives every hidden state, or (hs NULL) hlast [N, H] the final one.
+ * When rz is not NULL the step's r, z [N, T, 2H], n [N, T, H] and W_hn h + b_hn
+ * [N, T, H] are kept for backward (training); scoring passes NULL. */
+static inline __attribute__((always_inline)) int forward_impl(
+    int N, int T, int H, int F, const float *restrict x, long sxn, long sxt, long sxf,
+    const float *restrict wihT, const float *restrict bih, const float *restrict whT,
+    const float *restrict bhh, float *restrict hs, float *restrict hlast, float *restrict rz,
+    float *restrict nn, float *restrict ghn) {
+    const int G = 3 * H;
+    if (H % BLK) return 2;
+    float *h = malloc(sizeof(float) * (size_t)H);
+    float *hn = malloc(sizeof(float) * (size_t)H);
+    float *xt = malloc(sizeof(float) * (size_t)F);
+    float *g = malloc(sizeof(float) * (size_t)G);
+    float *gh = malloc(sizeof(float) * (size_t)G);
+    float *gates = malloc(sizeof(float) * (size_t)G);
+    int rc = 0;
+    if (!h || !hn || !xt || !g || !gh || !gates) { rc = 1; goto done; }
+    for (int s = 0; s < N; s++) {
+        memset(h, 0, sizeof(float) * (size_t)H);
+        for (int t = 0; t < T; t++) {
+            const float *xs = x + s * sxn + t * sxt;
+            for (int f = 0; f < F; f++) xt[f] = xs[f * sxf];
+            matvec_T(F, G, wihT, bih, xt, g);
+            matvec_T(H, G, whT, bhh, h, gh);
+#pragma omp simd
+            for (int i = 0; i < H; i++) {
+                const float r = sigm(g[i] + gh[i]);
+                const float z = sigm(g[H + i] + gh[H + i]);
+                const float n = tanh_(g[2 * H + i] + r * gh[2 * H + i]);
+                hn[i] = (1.0f - z) * n + z * h[i];
+                gates[i] = r;
+                gates[H + i] = z;
+                gates[2 * H + i] = n;
+            }
+            const size_t o = ((size_t)s * T + t) * H;
+            if (rz) {
+                memcpy(rz + 2 * o, gates, sizeof(float) * 2 * (size_t)H);
+                memcpy(nn + o, gates + 2 * H, sizeof(float) * (size_t)H);
+                memcpy(ghn + o, gh + 2 * H, sizeof(float) * (size_t)H);
+            }
+            if (hs) memcpy(hs + o, hn, sizeof(float) * (size_t)H);
+            memcpy(h, hn, sizeof(float) * (size_t)H);
+        }
+        if (hlast) memcpy(hlast + (size_t)s * H, h, sizeof(float) * (size_t)H);
+    }
+done:
+    free(h); free(hn); free(xt); free(g); free(gh); free(gates);
+    return rc;
+}
+
+/* dhs [N, T, H]: the loss gradient w.r.t. every hidden state, or (dhs NULL) dhlast
+ * [N, H] w.r.t. the final one. Writes dgi [N, T, 3H] (w.r.t. the input projection:
+ * torch gets dW_ih from it) and dgh [N, T, 3H] (w.r.t. W_hh h + b_hh: torch gets
+ * dW_hh = dgh^T h_prev), ADDS the bias gradients (sums of dgi and dgh over sequences
+ * and steps) to dbih, dbhh [3H] (zeroed by the caller; torch's column sums of an
+ * [N*T, 3H] matrix are slow), and when dx is not NULL writes dx = dgi W_ih at x's
+ * strides (so a conv's [N, F, T] output gets its gradient in its own layout; F is then
+ * a multiple of BLK). whh [3H, H] and wih [3H, F] are W_hh and W_ih themselves. */
+static inline __attribute__((always_inline)) int backward_impl(
+    int N, int T, int H, int F, const float *restrict dhs, const float *restrict dhlast,
+    const float *restrict whh, const float *restrict wih, const float *restrict hs,
+    const float *restrict rz, const float *restrict nn, const float *restrict ghn,
+    float *restrict dgi, float *restrict dgh, float *restrict dbih, float *restrict dbhh,
+    float *restrict dx, long sdn, long sdt, long sdf) {
+    const int G = 3 * H;
+    if (H % BLK || (dx && F % BLK)) return 2;
+    float *dh = malloc(sizeof(float) * (size_t)H);
+    float *dz = malloc(sizeof(float) * (size_t)H);
+    float *zero = calloc((size_t)(H > F ? H : F), sizeof(float));
+    float *dxt = malloc(sizeof(float) * (size_t)F);
+    int rc = 0;
+    if (!dh || !dz || !zero || !dxt) { rc = 1; goto done; }
+    for (int s = 0; s < N; s++) {
+        if (dhlast) memcpy(dh, dhlast + (size_t)s * H, sizeof(float) * (size_t)H);
+        else memset(dh, 0, sizeof(float) * (size_t)H);
+        for (int t = T - 1; t >= 0; t--) {
+            const size_t o = ((size_t)s * T + t) * H;
+            const float *hp = t > 0 ? hs + o - H : zero;
+            const float *r = rz + 2 * o, *z = rz + 2 * o + H, *n = nn + o, *gn = ghn + o;
+            const float *dd = dhs ? dhs + o : zero;
+            float *dg = dgi + ((size_t)s * T + t) * G;
+            float *dq = dgh + ((size_t)s * T + t) * G;
+#pragma omp simd
+            for (int i = 0; i < H; i++) {
+                const float d = dh[i] + dd[i];
+                const float dan = d * (1.0f - z[i]) * (1.0f - n[i] * n[i]);
+                const float dar = dan * gn[i] * r[i] * (1.0f - r[i]);
+                const float daz = d * (hp[i] - n[i]) * z[i] * (1.0f - z[i]);
+                dg[i] = dar;
+                dg[H + i] = daz;
+                dg[2 * H + i] = dan;
+                dq[i] = dar;
+                dq[H + i] = daz;
+                dq[2 * H + i] = dan * r[i];
+                dz[i] = d * z[i];
+            }
+#pragma omp simd
+            for (int j = 0; j < G; j++) {
+                dbih[j] += dg[j];
+                dbhh[j] += dq[j];
+            }
+            /* dh_prev = d * z + W_hh^T dgh: W_hh's rows are already W^T's columns */
+            matvec_T(G, H, whh, dz, dq, dh);
+            if (dx) {
+                matvec_T(G, F, wih, zero, dg, dxt);
+                float *out = dx + s * sdn + t * sdt;
+                for (int f = 0; f < F; f++) out[f * sdf] = dxt[f];
+            }
+        }
+    }
+done:
+    free(dh); free(dz); free(zero); free(dxt);
+    return rc;
+}
+
+/* The exported entry points: one copy of each body per common width, so that the
+ * compiler sees H (and F where F == H: SnapNet, R-RNN) as constants: full unrolling,
+ * accumulators in registers. Other widths run the same code with runtime sizes. */
+#define WIDTH(impl, W, ...) \
+    return F == (W) ? impl(N, T, W, W, __VA_ARGS__) : impl(N, T, W, F, __VA_ARGS__)
+#define DISPATCH(impl, ...)                                 \
+    switch (H) {                                            \
+    case 16: WIDTH(impl, 16, __VA_ARGS__);                  \
+    case 32: WIDTH(impl, 32, __VA_ARGS__);                  \
+    case 64: WIDTH(impl, 64, __VA_ARGS__);                  \
+    default: return impl(N, T, H, F, __VA_ARGS__);          \
+    }
+
+int gru_forward(int N, int T, int H, int F, const float *x, long sxn, long sxt, long sxf,
+                const float *wihT, const float *bih, const float *whT, const float *bhh,
+                float *hs, float *hlast, float *rz, float *nn, float *ghn) {
+    DISPATCH(forward_impl, x, sxn, sxt, sxf, wihT, bih, whT, bhh, hs, hlast, rz, nn, ghn)
+}
+
+int gru_backward(int N, int T, int H, int F, const float *dhs, const float *dhlast,
+                 const float *whh, const float *wih, const float *hs, const float *rz,
+                 const float *nn, const float *ghn, float *dgi, float *dgh, float *dbih,
+                 float *dbhh, float *dx, long sdn, long sdt, long sdf) {
+    DISPATCH(backward_impl, dhs, dhlast, whh, wih, hs, rz, nn, ghn, dgi, dgh, dbih, dbhh,
+             dx, sdn, sdt, sdf)
+}
