@@ -73,6 +73,9 @@ def test_table_config_composes_and_sweeps(table):
         assert cfg.split.name == "cross_robot" and list(cfg.robots) == ["fr3", "heal"]
     if table == "learning_curve":
         assert cfg.train.patience == cfg.train.epochs  # every fold runs every epoch
+        assert cfg.train.curve  # ... and scores test after each one (off everywhere else)
+    else:
+        assert not cfg.train.curve
 
 
 def test_seeds_add_a_training_seed_axis_to_every_table():

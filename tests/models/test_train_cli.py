@@ -49,7 +49,8 @@ def test_train_then_eval(fixture_ds: Path, tmp_path: Path) -> None:
     assert {"trials_detected", "latency_ms_mean", "false_alarms_per_min", "per_part"} <= set(
         m["event"]
     )
-    assert len(m["history"]) == 3 and {"val_f1", "test_f1"} <= set(m["history"][0])
+    assert len(m["history"]) == 3 and "val_f1" in m["history"][0]
+    assert "test_f1" not in m["history"][0]  # test is scored once, not every epoch
     assert m["config"]["model"]["name"] == "snapnet_no_gru"
     assert m["timing"]["train_s_per_epoch"] > 0
     assert sum(c["trials"] for c in m["counts"].values()) == 24

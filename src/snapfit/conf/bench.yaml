@@ -40,6 +40,7 @@ train:
   threads: ${bench.threads_per_job}
   max_windows: ${bench.max_windows}
   progress: false   # two jobs' progress bars would interleave
+  curve: false      # test F1 after every epoch: the learning-curve table only
 event: {}
 
 hydra:

@@ -85,7 +85,8 @@ class Detector(ABC):
     ) -> list[dict]:
         """Fit normaliser (train rows only), parameters, and tau on ``val``.
 
-        Returns the per-epoch history (val F1 and, when ``test`` is given, test F1)."""
+        Returns the per-epoch history (val F1 and, when ``test`` is given and
+        ``cfg.curve`` is on, test F1)."""
         cfg = cfg or TrainConfig()
         if len(train) == 0 or train.positives == 0:
             raise SnapfitError(f"training split has {len(train)} windows and no positives")
@@ -110,7 +111,7 @@ class Detector(ABC):
         x = self.check_windows(windows)
         return self._proba_normed(self.normalizer(x))
 
-    def predict_set(self, ws: WindowSet, batch: int = 4096) -> np.ndarray:
+    def predict_set(self, ws: WindowSet, batch: int = TrainConfig.eval_batch) -> np.ndarray:
         """Probabilities for a raw WindowSet, normalising its rows once."""
         z = ws.with_data(self.normalizer(ws.data))
         return self._proba_normed_set(z, batch)
@@ -253,7 +254,7 @@ class TorchDetector(Detector):
                 "threshold": tau,
                 "train_s": t_train,
             }
-            if test is not None:
+            if test is not None and cfg.curve:
                 from snapfit.models.metrics import window_metrics
 
                 p_test = self._proba_normed_set(test, cfg.eval_batch)

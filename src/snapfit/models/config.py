@@ -36,7 +36,13 @@ class TrainConfig:
     focal_gamma: float = 2.0  # paper
     max_windows: int | None = None  # cap on training windows (keeps positives, thins negatives)
     progress: bool = True
-    eval_batch: int = 1024
+    # windows per forward pass when scoring: at 128 a batch's activations stay in the
+    # core's L2; measured on one thread, SnapNet scores 2.9x, 1D-CNN 1.6x, R-RNN 1.7x
+    # faster than at 1024 (snapfit.benchmarks.speed models prints the current figure)
+    eval_batch: int = 128
+    # test F1 after every epoch (the learning-curve table): a test pass per epoch, which
+    # on the paper preset cost as much as the epoch's training; off, test is scored once
+    curve: bool = False
 
     def __post_init__(self) -> None:
         _at_least("train", 1, epochs=self.epochs, batch_size=self.batch_size)

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
 from snapfit.errors import SnapfitError
-from snapfit.models.base import Detector
+from snapfit.models.base import Detector, TrainConfig
 
 
 @dataclass(frozen=True)
@@ -93,7 +93,9 @@ class StreamingDetector:
         return p, np.flatnonzero([o.event for o in out])
 
 
-def stream_probabilities(det: Detector, x: np.ndarray, batch: int = 4096) -> np.ndarray:
+def stream_probabilities(
+    det: Detector, x: np.ndarray, batch: int = TrainConfig.eval_batch
+) -> np.ndarray:
     """p[n] for a trial's raw rows as the StreamingDetector would emit it (NaN for the
     first T-1 rows), computed in batches: the streaming == batch equivalence is tested."""
     T = det.window

@@ -9,6 +9,7 @@ defaults:
   - override /split: kfold
   - _self_
 train:
+  curve: true   # test F1 after every epoch
   epochs: ${bench.curve_epochs}
   patience: ${bench.curve_epochs}
 hydra:
