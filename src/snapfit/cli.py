@@ -29,6 +29,11 @@ COMMANDS: dict[str, Command] = {
     "validate": Command(
         "snapfit.dataset.validate:main", "validate", "check a dataset against the snapfit/1 format"
     ),
+    "merge": Command(
+        "snapfit.dataset.merge:main",
+        "merge",
+        "datasets -> one dataset (files moved, not re-encoded)",
+    ),
     "info": Command("snapfit.dataset.summary:main", "info", "summarise a dataset's trials"),
     "plot": Command("snapfit.dataset.plots:main", "plot", "PNG grids of snap signatures per part"),
     "ingest": Command(

@@ -16,6 +16,7 @@ NEEDS: dict[str, tuple[str, ...]] = {
     "eval": ("snapfit.loaders.config", "snapfit.models.config"),
     "bench": ("snapfit.loaders.config", "snapfit.models.config"),
     "synth": ("snapfit.synth.config",),
+    "merge": ("snapfit.dataset.merge",),
 }
 _done: set[str] = set()
 

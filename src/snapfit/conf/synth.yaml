@@ -14,8 +14,13 @@ role: ${synth.role}          # insert (the paper's data) | hold (robot holds the
 parts: ${synth.parts}        # list of conf/part names
 speeds_mm_s: ${synth.speeds_mm_s}   # [lo, hi] uniform commanded speed (paper: 20-100)
 n_trials: ${synth.n_trials}
+first_trial: 0               # trial ids first_trial..first_trial+n_trials-1 (trial i: the same whatever the range)
 workers: ${synth.workers}    # processes (joblib); shards of shard_size trials
 shard_size: ${synth.shard_size}
+# >1: K hydra jobs of contiguous trial ranges through hydra/launcher (default basic: one
+# after another here; submitit_local / submitit_slurm: separate processes / cluster jobs),
+# then their datasets merged into out= by moving the data files (docs/sharding.md)
+shards: 1
 annotation_jitter_ms: ${synth.annotation_jitter_ms}   # sd of label jitter (0 = exact sim onsets)
 hard_negative_frac: ${synth.hard_negative_frac}
 misalign_sd_mm: ${synth.misalign_sd_mm}

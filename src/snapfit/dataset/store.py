@@ -331,90 +331,23 @@ class DatasetWriter:
 
         new = pa.Table.from_pylist(self._new_rows, schema=TRIAL_SCHEMA)
         trials = pa.concat_tables([self._old["trials"], new]) if self._old else new
-        trials = trials.sort_by("trial_id")
-        trials = trials.set_column(
-            trials.schema.get_field_index("split"),
-            "split",
-            pa.array(assign_splits(trials, self.split_seed), pa.string()),
-        )
         generation = (self._old["info"]["generation"] + 1) if self._old else 1
-        meta_dir = self.path / f".meta-{generation:06d}"
-        if meta_dir.exists():
-            shutil.rmtree(meta_dir)
-        meta_dir.mkdir(parents=True)
-        pq.write_table(trials, meta_dir / "trials.parquet", **PARQUET_OPTIONS)
-        info = self._info(trials, meta_dir, generation)
-        write_json_atomic(meta_dir / "info.json", info)
-        fsync_dir(meta_dir)
-        self._switch_meta(meta_dir)
-        (self.path / JOURNAL).unlink(missing_ok=True)
-        return info
-
-    def _info(self, trials: pa.Table, meta_dir: Path, generation: int) -> dict[str, Any]:
         files: dict[str, Any] = dict(self._old["info"]["files"]) if self._old else {}
-        files.pop("meta/trials.parquet", None)
-        rows_per_file = Counter()
-        trials_per_file = Counter()
-        for f, n in zip(
-            trials.column("file").to_pylist(), trials.column("n_samples").to_pylist(), strict=True
-        ):
-            rows_per_file[f] += n
-            trials_per_file[f] += 1
-        for rel in sorted(rows_per_file):
-            if rel not in files:
-                p = self.path / rel
-                files[rel] = {"sha256": sha256_file(p), "bytes": p.stat().st_size}
-            files[rel].update(rows=rows_per_file[rel], trials=trials_per_file[rel])
-        tp = meta_dir / "trials.parquet"
-        files["meta/trials.parquet"] = {
-            "sha256": sha256_file(tp),
-            "bytes": tp.stat().st_size,
-            "rows": trials.num_rows,
-        }
-        col = {name: trials.column(name).to_pylist() for name in ("robot", "part", "outcome")}
         provenance = dict(self._old["info"]["provenance"]) if self._old else {}
         if self.provenance:
-            history = list(provenance.get("writes", []))
-            history.append(self.provenance)
-            provenance["writes"] = history
-        provenance.setdefault("package", f"snapfit {__version__}")
-        return {
-            "format": FORMAT_VERSION,
-            "sample_rate_hz": SAMPLE_RATE_HZ,
-            "generation": generation,
-            "channels": channel_table(self.channels),
-            "robots": sorted(set(col["robot"])),
-            "parts": sorted(set(col["part"])),
-            "counts": {
-                "trials": trials.num_rows,
-                "samples": int(sum(trials.column("n_samples").to_pylist())),
-                "files": len(rows_per_file),
-                "by_outcome": dict(sorted(Counter(col["outcome"]).items())),
-                "by_part": dict(sorted(Counter(col["part"]).items())),
-            },
-            "split": {"seed": self.split_seed, "fractions": [0.8, 0.1, 0.1], "stratify": "part"},
-            "nan_policy": NAN_POLICY,
-            "provenance": provenance,
-            "files": dict(sorted(files.items())),
-        }
-
-    def _switch_meta(self, meta_dir: Path) -> None:
-        link = self.path / "meta"
-        if link.is_dir() and not link.is_symlink():
-            # A copy made with symlinks dereferenced (tar -h, a download): move the
-            # plain directory aside so the symlink protocol applies from now on.
-            old = self.path / f".meta-{meta_dir.name.split('-')[1]}-plain"
-            os.rename(link, old)
-            link.symlink_to(old.name)
-        old_target = link.resolve() if link.is_symlink() else None
-        tmp = self.path / f".meta-link.{os.getpid()}"
-        if tmp.is_symlink() or tmp.exists():
-            tmp.unlink()
-        os.symlink(meta_dir.name, tmp)
-        os.replace(tmp, link)  # the commit point
-        fsync_dir(self.path)
-        if old_target is not None and old_target != meta_dir.resolve():
-            shutil.rmtree(old_target, ignore_errors=True)
+            provenance["writes"] = [*provenance.get("writes", []), self.provenance]
+        meta_dir, info = write_meta(
+            self.path,
+            trials,
+            self.channels,
+            files=files,
+            provenance=provenance,
+            split_seed=self.split_seed,
+            generation=generation,
+        )
+        switch_meta(self.path, meta_dir)
+        (self.path / JOURNAL).unlink(missing_ok=True)
+        return info
 
     def discard(self) -> None:
         for tmp, _ in self._staged:
@@ -441,6 +374,103 @@ class DatasetWriter:
             self.commit()
         else:
             self.discard()
+
+
+def write_meta(
+    root: Path,
+    trials: pa.Table,
+    channels: list[Channel],
+    *,
+    files: dict[str, Any],
+    provenance: dict[str, Any],
+    split_seed: int,
+    generation: int,
+) -> tuple[Path, dict[str, Any]]:
+    """Write ``root/.meta-<generation>/`` (trials.parquet, then info.json) for ``trials``,
+    whose data files are in place already; ``switch_meta`` then makes it the metadata.
+
+    ``files`` holds the entries (sha256, bytes) of data files known already: only the
+    others are hashed. Empty splits are drawn (``assign_splits``) with ``split_seed``."""
+    trials = trials.cast(TRIAL_SCHEMA).sort_by("trial_id")
+    trials = trials.set_column(
+        trials.schema.get_field_index("split"),
+        "split",
+        pa.array(assign_splits(trials, split_seed), pa.string()),
+    )
+    meta_dir = root / f".meta-{generation:06d}"
+    if meta_dir.exists():
+        shutil.rmtree(meta_dir)
+    meta_dir.mkdir(parents=True)
+    pq.write_table(trials, meta_dir / "trials.parquet", **PARQUET_OPTIONS)
+    info = _info(root, trials, meta_dir, channels, files, provenance, split_seed, generation)
+    write_json_atomic(meta_dir / "info.json", info)
+    fsync_dir(meta_dir)
+    return meta_dir, info
+
+
+def _info(root, trials, meta_dir, channels, files, provenance, split_seed, generation):
+    files = dict(files)
+    files.pop("meta/trials.parquet", None)
+    rows_per_file = Counter()
+    trials_per_file = Counter()
+    for f, n in zip(
+        trials.column("file").to_pylist(), trials.column("n_samples").to_pylist(), strict=True
+    ):
+        rows_per_file[f] += n
+        trials_per_file[f] += 1
+    for rel in sorted(rows_per_file):
+        if rel not in files:
+            p = root / rel
+            files[rel] = {"sha256": sha256_file(p), "bytes": p.stat().st_size}
+        files[rel] = {**files[rel], "rows": rows_per_file[rel], "trials": trials_per_file[rel]}
+    tp = meta_dir / "trials.parquet"
+    files["meta/trials.parquet"] = {
+        "sha256": sha256_file(tp),
+        "bytes": tp.stat().st_size,
+        "rows": trials.num_rows,
+    }
+    col = {name: trials.column(name).to_pylist() for name in ("robot", "part", "outcome")}
+    provenance = dict(provenance)
+    provenance.setdefault("package", f"snapfit {__version__}")
+    return {
+        "format": FORMAT_VERSION,
+        "sample_rate_hz": SAMPLE_RATE_HZ,
+        "generation": generation,
+        "channels": channel_table(channels),
+        "robots": sorted(set(col["robot"])),
+        "parts": sorted(set(col["part"])),
+        "counts": {
+            "trials": trials.num_rows,
+            "samples": int(sum(trials.column("n_samples").to_pylist())),
+            "files": len(rows_per_file),
+            "by_outcome": dict(sorted(Counter(col["outcome"]).items())),
+            "by_part": dict(sorted(Counter(col["part"]).items())),
+        },
+        "split": {"seed": split_seed, "fractions": [0.8, 0.1, 0.1], "stratify": "part"},
+        "nan_policy": NAN_POLICY,
+        "provenance": provenance,
+        "files": dict(sorted(files.items())),
+    }
+
+
+def switch_meta(root: Path, meta_dir: Path) -> None:
+    """Make ``meta`` point at ``meta_dir`` with one atomic rename (the commit point)."""
+    link = root / "meta"
+    if link.is_dir() and not link.is_symlink():
+        # A copy made with symlinks dereferenced (tar -h, a download): move the
+        # plain directory aside so the symlink protocol applies from now on.
+        old = root / f".meta-{meta_dir.name.split('-')[1]}-plain"
+        os.rename(link, old)
+        link.symlink_to(old.name)
+    old_target = link.resolve() if link.is_symlink() else None
+    tmp = root / f".meta-link.{os.getpid()}"
+    if tmp.is_symlink() or tmp.exists():
+        tmp.unlink()
+    os.symlink(meta_dir.name, tmp)
+    os.replace(tmp, link)  # the commit point
+    fsync_dir(root)
+    if old_target is not None and old_target != meta_dir.resolve():
+        shutil.rmtree(old_target, ignore_errors=True)
 
 
 def write_dataset(

@@ -45,6 +45,7 @@ PLAN_KEYS = (
     "parts",
     "speeds_mm_s",
     "n_trials",
+    "first_trial",
     "shard_size",
     "annotation_jitter_ms",
     "hard_negative_frac",
@@ -131,7 +132,7 @@ def plan_trial(opts: dict[str, Any], i: int):
     return spec
 
 
-def _plan_hash(opts: dict[str, Any]) -> str:
+def plan_hash(opts: dict[str, Any]) -> str:
     from snapfit import __version__
 
     key = {k: opts.get(k) for k in PLAN_KEYS}
@@ -147,9 +148,10 @@ def _run_shard(opts: dict[str, Any], shard: int, work: str) -> int:
 
     sensor_cfg = opts.get("sensor_cfg") or load_sensor_conf("default")
     n, size = int(opts["n_trials"]), int(opts["shard_size"])
+    first = int(opts.get("first_trial") or 0)
     arrays: dict[str, np.ndarray] = {}
     metas = []
-    for i in range(shard * size, min(n, (shard + 1) * size)):
+    for i in range(first + shard * size, first + min(n, (shard + 1) * size)):
         spec = plan_trial(opts, i)
         trial, waves = run_trial(
             spec, sensor_cfg, float(opts["annotation_jitter_ms"]), bool(opts.get("audio"))
@@ -187,21 +189,14 @@ def _load_shard(work: Path, shard: int) -> list[tuple[Trial, dict[str, np.ndarra
 
 
 def _work_dir(out: Path, opts: dict[str, Any]) -> Path:
-    return out.parent / f".{out.name}.synth-work" / _plan_hash(opts)
+    return out.parent / f".{out.name}.synth-work" / plan_hash(opts)
 
 
 def synthesize(cfg_or_kwargs: DictConfig | Mapping[str, Any] | None, out: str | Path) -> Path:
     """Write the dataset to ``out`` and return its path (see the module docstring)."""
-    opts = _defaults()
-    opts.update(_options(cfg_or_kwargs or {}))
     out = Path(out)
-    opts["out"] = str(out)
-    if isinstance(opts.get("sensor"), str):
-        from snapfit.sim.collect import load_sensor_conf
-
-        opts["sensor"] = load_sensor_conf(opts["sensor"])
-    opts["sensor_cfg"] = opts["sensor"]
-    _check(opts, out)
+    opts = resolve_options(cfg_or_kwargs, out)
+    check_options(opts, out)
     n, size = int(opts["n_trials"]), int(opts["shard_size"])
     n_shards = (n + size - 1) // size
     work = _work_dir(out, opts)
@@ -241,6 +236,19 @@ def synthesize(cfg_or_kwargs: DictConfig | Mapping[str, Any] | None, out: str | 
     return out
 
 
+def resolve_options(cfg_or_kwargs: DictConfig | Mapping[str, Any] | None, out: Path) -> dict:
+    """The run's options: conf/synth.yaml's defaults, ``cfg_or_kwargs`` over them."""
+    opts = _defaults()
+    opts.update(_options(cfg_or_kwargs or {}))
+    opts["out"] = str(out)
+    if isinstance(opts.get("sensor"), str):
+        from snapfit.sim.collect import load_sensor_conf
+
+        opts["sensor"] = load_sensor_conf(opts["sensor"])
+    opts["sensor_cfg"] = opts["sensor"]
+    return opts
+
+
 def _write_audio(out: Path, tid: int, audio: dict[str, np.ndarray], fs: int) -> None:
     d = out / "audio"
     d.mkdir(parents=True, exist_ok=True)
@@ -251,7 +259,7 @@ def _write_audio(out: Path, tid: int, audio: dict[str, np.ndarray], fs: int) -> 
     replace_into(tmp, path)
 
 
-def _check(opts: dict[str, Any], out: Path) -> None:
+def check_options(opts: dict[str, Any], out: Path) -> None:
     from snapfit.dataset.guard import check_out_dir
     from snapfit.dataset.store import check_new_dataset_dir
     from snapfit.sim.parts import PARTS
@@ -316,4 +324,9 @@ def _report(trials, t_sim, n_run, n_shards, out: Path) -> None:
 
 
 def main(cfg: DictConfig) -> None:
+    if int(cfg.shards) > 1:
+        from snapfit.synth.shards import synthesize_sharded
+
+        synthesize_sharded(cfg)
+        return
     synthesize(cfg, cfg.out)

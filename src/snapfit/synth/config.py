@@ -33,6 +33,7 @@ class SynthConf:
     role: str = MISSING
     parts: list[str] = MISSING
     n_trials: int = MISSING
+    first_trial: int = MISSING  # trial ids first_trial .. first_trial + n_trials - 1
     # how each trial varies
     speeds_mm_s: list[float] = MISSING
     approach_s: list[float] = MISSING
@@ -42,6 +43,7 @@ class SynthConf:
     # how the work is run, and what else is kept
     workers: int = MISSING
     shard_size: int = MISSING
+    shards: int = MISSING  # >1: that many hydra jobs (hydra/launcher), then one merge
     keep_work: bool = MISSING
     plots: bool = MISSING
     audio: bool = MISSING
@@ -55,9 +57,13 @@ class SynthConf:
     def __post_init__(self) -> None:
         if self.role not in ROLES:
             raise SnapfitError(f"role must be insert or hold, not {self.role!r}")
-        for key in ("n_trials", "workers", "shard_size"):
+        for key in ("n_trials", "workers", "shard_size", "shards"):
             if getattr(self, key) < 1:
                 raise SnapfitError(f"{key} must be >= 1, got {getattr(self, key)}")
+        if self.first_trial < 0:
+            raise SnapfitError(f"first_trial must be >= 0, got {self.first_trial}")
+        if self.shards > self.n_trials:
+            raise SnapfitError(f"shards ({self.shards}) must be <= n_trials ({self.n_trials})")
         if not 0.0 <= self.hard_negative_frac <= 1.0:
             raise SnapfitError(
                 f"hard_negative_frac must be in [0, 1], got {self.hard_negative_frac}"
