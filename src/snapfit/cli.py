@@ -25,7 +25,9 @@ class Command:
 
 
 COMMANDS: dict[str, Command] = {
-    "synth": Command("snapfit.synth.app:main", "synth", "synthesise a dataset with MuJoCo physics"),
+    "synth": Command(
+        "snapfit.synth.shards:main", "synth", "synthesise a dataset with MuJoCo physics"
+    ),
     "validate": Command(
         "snapfit.dataset.validate:main", "validate", "check a dataset against the snapfit/1 format"
     ),

@@ -129,8 +129,7 @@ def merge(
             os.rename(tmp, out)  # out absent (or, allow_empty_out, an empty dir)
             fsync_dir(out.parent)
         except BaseException:
-            _undo(moves, mode)
-            shutil.rmtree(tmp, ignore_errors=True)
+            _abort(tmp, moves, mode)
             raise
         (out / MERGE_JOURNAL).unlink(missing_ok=True)
         if mode == "move":
@@ -273,6 +272,11 @@ def _listing(s: _Source) -> dict[str, Any]:
 
 
 # -- undoing, recovering, retiring -------------------------------------------------------
+def _abort(tmp: Path, moves: list[list[str]], mode: str) -> None:
+    _undo(moves, mode)
+    shutil.rmtree(tmp, ignore_errors=True)
+
+
 def _undo(moves: list[list[str]], mode: str) -> None:
     """Put moved files back where they came from (links need nothing: the copy goes)."""
     if mode != "move":

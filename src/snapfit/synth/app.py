@@ -11,7 +11,8 @@ simulated from its own seeds, so the dataset depends only on the config. Trials 
 grouped in shards of ``shard_size``; each finished shard is cached as
 ``<out parent>/.<out name>.synth-work/<config hash>/shard-XXXXX.npz`` (+ ``.json``), written
 atomically. A killed run, restarted with the same config, skips cached shards and ends with
-byte-identical files. The dataset itself is written once at the end with
+byte-identical files. (``shards=K`` runs K such syntheses as hydra jobs and merges them:
+``snapfit.synth.shards``.) The dataset itself is written once at the end with
 ``DatasetWriter`` (atomic commit); the work dir is then removed (``keep_work=true`` keeps it).
 """
 
@@ -324,9 +325,5 @@ def _report(trials, t_sim, n_run, n_shards, out: Path) -> None:
 
 
 def main(cfg: DictConfig) -> None:
-    if int(cfg.shards) > 1:
-        from snapfit.synth.shards import synthesize_sharded
-
-        synthesize_sharded(cfg)
-        return
+    """One process writes ``out`` (``shards>1``: ``snapfit.synth.shards.main`` launches jobs)."""
     synthesize(cfg, cfg.out)

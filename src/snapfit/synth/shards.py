@@ -55,8 +55,18 @@ def shard_job(cfg: DictConfig) -> str:
     return str(synthesize(cfg, cfg.out))
 
 
+def main(cfg: DictConfig) -> None:
+    """``snapfit synth``: one process (``synth.app.main``), or ``shards>1`` jobs and a merge."""
+    from snapfit.synth.app import main as synth_main
+
+    if int(cfg.get("shards") or 1) > 1:
+        synthesize_sharded(cfg)
+    else:
+        synth_main(cfg)
+
+
 def synthesize_sharded(cfg: DictConfig) -> Path:
-    """``snapfit synth shards=K ...`` (called from ``synth.app.main`` inside the hydra app)."""
+    """``snapfit synth shards=K ...`` (from ``main``, inside the hydra app)."""
     from hydra.core.hydra_config import HydraConfig
 
     hc = HydraConfig.get()
