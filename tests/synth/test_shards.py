@@ -194,3 +194,46 @@ def test_merge_api_refuses_a_source_on_another_filesystem(tmp_path: Path, monkey
         merge([sources["a"], sources["b"]], tmp_path / "m")
     monkeypatch.undo()
     assert validate(sources["a"]) and validate(sources["b"])
+
+
+FAIL_SHARD_1 = """
+import sys
+import snapfit.synth.app as app
+from snapfit.errors import SnapfitError
+
+real = app.synthesize
+
+def synthesize(cfg, out):
+    if int(cfg.first_trial) == 2:
+        raise SnapfitError("simulated failure")
+    return real(cfg, out)
+
+app.synthesize = synthesize
+from snapfit.cli import main
+main(sys.argv[1:])
+"""
+
+
+def test_failed_shard_is_one_line_and_a_rerun_resumes(tmp_path: Path):
+    args = ["synth", "preset=tiny", "n_trials=4", "shards=2", "progress=false"]
+    out = tmp_path / "ds"
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    r = subprocess.run(
+        [sys.executable, "-c", FAIL_SHARD_1, *args, f"out={out}"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=env,
+        timeout=300,
+    )
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert r.stderr.strip().splitlines()[-1] == (
+        "snapfit: shard 1 (trials 2..3) failed: simulated failure; rerun the same command to resume"
+    )
+    assert not out.exists()
+    done = list((tmp_path / ".ds.shards").glob("*/shard-000/meta/info.json"))
+    assert len(done) == 1  # shard 0 finished and is kept for the rerun
+    r = _cli(*args, f"out={out}", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "from 2 shards (1 run now" in r.stdout
+    assert validate(out)["counts"]["trials"] == 4

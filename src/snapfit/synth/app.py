@@ -197,6 +197,10 @@ def synthesize(cfg_or_kwargs: DictConfig | Mapping[str, Any] | None, out: str | 
     """Write the dataset to ``out`` and return its path (see the module docstring)."""
     out = Path(out)
     opts = resolve_options(cfg_or_kwargs, out)
+    if int(opts.get("shards") or 1) > 1:
+        raise SnapfitError(
+            "shards>1 launches hydra jobs: run `snapfit synth shards=K ...` (synth.shards)"
+        )
     check_options(opts, out)
     n, size = int(opts["n_trials"]), int(opts["shard_size"])
     n_shards = (n + size - 1) // size
