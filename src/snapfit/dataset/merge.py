@@ -111,7 +111,6 @@ def merge(
     if not paths:
         raise SnapfitError("sources must name at least one dataset")
     _check_out(out, paths, allow_empty_out)
-    out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.parent / f".{out.name}.merging"
     with _merge_lock(out), contextlib.ExitStack() as locks:
         recover(tmp)
@@ -192,7 +191,10 @@ def _check_compatible(loaded: list[_Source]) -> None:
 
 
 def _check_same_fs(loaded: list[_Source], out: Path) -> None:
-    dev = out.parent.stat().st_dev
+    anchor = out.parent
+    while not anchor.exists():  # out= may lie in folders not made yet
+        anchor = anchor.parent
+    dev = anchor.stat().st_dev
     for s in loaded:
         if s.path.stat().st_dev != dev:
             raise SnapfitError(
@@ -230,7 +232,7 @@ def _build(tmp, loaded, mode, splits, provenance, moves) -> dict[str, Any]:
     planned, rows, files = _plan(tmp, loaded)
     if splits == "reassign":
         rows = [{**r, "split": ""} for r in rows]
-    tmp.mkdir()
+    tmp.mkdir(parents=True)
     write_json_atomic(
         tmp / MERGE_JOURNAL, {"format": JOURNAL_FORMAT, "mode": mode, "moves": planned}
     )
@@ -326,6 +328,9 @@ def _retire(root: Path) -> None:
 
 @contextlib.contextmanager
 def _merge_lock(out: Path):
+    if not out.parent.is_dir():  # nothing there to race for (nor to write on bad input)
+        yield
+        return
     path = out.parent / f".{out.name}.merge.lock"
     fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
     try:
