@@ -84,6 +84,10 @@ def test_choose_follows_the_stated_rule() -> None:
     assert c["threshold"] == 0.7 and not c["rule_met"]  # fewest FA, then highest recall
     none = [{**r, "recall": None, "latency_p50_ms": None, "latency_p95_ms": None} for r in rows]
     assert choose(none, 0.95, 1.0)["threshold"] is None  # no onset: nothing chosen
+    few = [{**r, "onsets": 5} for r in rows]  # too few onsets to trust a recall of 0.95
+    c = choose(few, 0.95, 1.0, min_onsets=20)
+    assert c["threshold"] is None and "min_onsets" in c["note"]
+    assert choose(few, 0.95, 1.0, min_onsets=5)["threshold"] == 0.7
 
 
 def test_train_stores_the_operating_point_and_eval_writes_the_curve(
@@ -105,7 +109,7 @@ def test_train_stores_the_operating_point_and_eval_writes_the_curve(
         "protocol": proto,
         "split": {"name": "kfold", "k": 4, "fold": 0, "seed": 0},
         "train": {"progress": False},
-        "event": {"tolerance_s": 0.3},
+        "event": {"tolerance_s": 0.3, "min_onsets": 1},  # a small fixture
     }
     r = run(cfg, tmp_path / "r")
     op = r["operating_point"]
@@ -123,12 +127,12 @@ def test_train_stores_the_operating_point_and_eval_writes_the_curve(
             "subset": "val",
             "seed": 0,
             "curve": str(tmp_path / "curve"),
-            "event": {"tolerance_s": 0.3},
+            "event": {"tolerance_s": 0.3, "min_onsets": 1},
         }
     )
     s = evaluate_main(ev)
     lines = (tmp_path / "curve.csv").read_text().splitlines()
-    assert lines[0] == "threshold,recall,fa_per_min,latency_p50_ms,latency_p95_ms"
+    assert lines[0] == "threshold,onsets,recall,fa_per_min,latency_p50_ms,latency_p95_ms"
     assert len(lines) == 1 + len(GRID)
     assert (tmp_path / "curve.png").read_bytes()[:4] == b"\x89PNG"
     # on the same validation trials eval's rule picks what training stored

@@ -40,6 +40,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--steps", type=int, default=3000, help="streaming steps per model")
     ap.add_argument("--models", default=",".join(MODELS))
     ap.add_argument("--max-train", type=int, default=8000, help="training windows for one epoch")
+    ap.add_argument(
+        "--repeats", type=int, default=3, help="alternating epochs: snapnet vs the naive loop"
+    )
     args = ap.parse_args(argv)
 
     import torch
@@ -123,6 +126,36 @@ def main(argv: list[str] | None = None) -> None:
     print(
         f"\n(one epoch = {len(sets['train'])} training windows, batch 64, Adam; svm: one SVC fit"
         f" on <= {M.get('svm').hparams['max_train']} windows; {args.steps} streaming steps)"
+    )
+    if "snapnet" in args.models.split(","):
+        versus_naive(sets, cfg, args.repeats)
+
+
+def versus_naive(sets: dict, cfg, repeats: int) -> None:
+    """SnapNet's training epoch against the naive reference loop (benchmarks/naive.py),
+    alternating so that both see the same machine load; medians and their ratio."""
+    import snapfit.models as M
+    from snapfit.benchmarks import naive
+    from snapfit.models import gru_kernel
+
+    train = sets["train"]
+    ours, ref = [], []
+    for r in range(repeats):
+        det = M.get("snapnet")
+        ours.append(len(train) / det.fit(train, sets["val"], cfg)[0]["train_s"])
+        z = det.normalizer(train.windows())
+        ref.append(naive.train_epoch(z, train.labels, seed=r)["windows_per_s"])
+    mo, mr = float(np.median(ours)), float(np.median(ref))
+    kernel = "fused GRU kernel" if gru_kernel.library() is not None else "nn.GRU (no kernel)"
+
+    def runs(v: list[float]) -> str:
+        return ", ".join(f"{x:.0f}" for x in v)
+
+    print(
+        f"\ntraining, {repeats} alternating epochs each, batch 64, 1 thread:\n"
+        f"  snapnet ({kernel}) {mo:8.0f} windows/s  (runs: {runs(ours)})\n"
+        f"  naive nn.GRU loop {mr:8.0f} windows/s  (runs: {runs(ref)})\n"
+        f"  ratio {mo / mr:.2f}x   load avg {' '.join(f'{x:.2f}' for x in os.getloadavg())}"
     )
 
 

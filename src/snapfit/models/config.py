@@ -70,10 +70,14 @@ class EventCfg:
     # min_recall and <= max_fa_per_min false alarms per minute (issue 19's example rule)
     min_recall: float = 0.95
     max_fa_per_min: float = 1.0
+    # ... chosen only from at least this many validation onsets: with 20, one miss moves
+    # recall by 0.05, the size of the rule's own margin (0.95); fewer keep the window tau
+    min_onsets: int = 20
 
     def __post_init__(self) -> None:
         _at_least("event", 0, tolerance_s=self.tolerance_s, early_s=self.early_s)
         _at_least("event", 0, refractory_s=self.refractory_s, max_fa_per_min=self.max_fa_per_min)
+        _at_least("event", 1, min_onsets=self.min_onsets)
         if not 0.0 <= self.min_recall <= 1.0:
             raise SnapfitError(f"event.min_recall must be in [0, 1], got {self.min_recall}")
 

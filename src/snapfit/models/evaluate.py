@@ -94,7 +94,7 @@ def main(cfg: Any) -> dict[str, Any]:
         rows = operating.curve(
             det, test, ds.sample_rate_hz, ev.tolerance_s, ev.early_s, ev.refractory_s
         )
-        chosen = operating.choose(rows, ev.min_recall, ev.max_fa_per_min)
+        chosen = operating.choose(rows, ev.min_recall, ev.max_fa_per_min, ev.min_onsets)
         csv, png = operating.write(rows, chosen, Path(str(cfg.curve)))
         result["operating_curve"] = {"subset": str(cfg.subset), "chosen": chosen, "rows": rows}
         print(f"wrote {csv} and {png} (rule's threshold on {cfg.subset}: {chosen['threshold']})")

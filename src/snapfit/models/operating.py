@@ -28,7 +28,7 @@ from snapfit.models.metrics import TrialEvents, detect_events, event_metrics
 from snapfit.models.streaming import stream_probabilities
 
 GRID = tuple(round(float(t), 3) for t in np.r_[np.arange(0.05, 0.951, 0.05), 0.97, 0.99])
-COLUMNS = ("threshold", "recall", "fa_per_min", "latency_p50_ms", "latency_p95_ms")
+COLUMNS = ("threshold", "onsets", "recall", "fa_per_min", "latency_p50_ms", "latency_p95_ms")
 
 
 def _streams(det: Detector, ws: WindowSet, rate_hz: float) -> list[tuple[Any, ...]]:
@@ -71,6 +71,7 @@ def curve(
         rows.append(
             {
                 "threshold": float(thr),
+                "onsets": m["onsets"],
                 "recall": m["recall"],
                 "fa_per_min": m["false_alarms_per_min"],
                 "latency_p50_ms": m["latency_ms_p50"],
@@ -80,16 +81,24 @@ def curve(
     return rows
 
 
-def choose(rows: list[dict], min_recall: float, max_fa_per_min: float) -> dict[str, Any]:
-    """The rule's row (module docstring), with ``rule`` and ``rule_met`` added."""
+def choose(
+    rows: list[dict], min_recall: float, max_fa_per_min: float, min_onsets: int = 1
+) -> dict[str, Any]:
+    """The rule's row (module docstring), with ``rule`` and ``rule_met`` added. Fewer than
+    ``min_onsets`` onsets choose nothing: on a handful of trials the fallback lands on an
+    extreme threshold (0.05 or 0.99) that says more about those trials than the model."""
     if not rows:
         raise ValueError("empty operating curve")
     rule = (
         f"lowest p95 latency with recall >= {min_recall:g} and <= {max_fa_per_min:g} FA/min; "
         "else fewest FA/min, highest recall, lowest p95, higher threshold"
     )
+    n_on = max((int(r["onsets"]) for r in rows if r.get("onsets") is not None), default=None)
     if all(r["recall"] is None for r in rows):  # no onset in these trials: nothing to choose
         return {"threshold": None, "rule": rule, "rule_met": False, "note": "no snap onsets"}
+    if n_on is not None and n_on < min_onsets:
+        note = f"{n_on} onsets < event.min_onsets = {min_onsets}: the window-F1 tau stays"
+        return {"threshold": None, "rule": rule, "rule_met": False, "note": note}
 
     def num(v: float | None, missing: float) -> float:
         return missing if v is None or (isinstance(v, float) and math.isnan(v)) else float(v)

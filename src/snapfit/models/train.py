@@ -134,7 +134,8 @@ def operating_point(det: Any, val: Any, event_cfg: Any, rate_hz: float) -> dict[
 
     ev = from_node(EventCfg, event_cfg, "event")
     rows = operating.curve(det, val, rate_hz, ev.tolerance_s, ev.early_s, ev.refractory_s)
-    chosen = {**operating.choose(rows, ev.min_recall, ev.max_fa_per_min), "subset": "val"}
+    picked = operating.choose(rows, ev.min_recall, ev.max_fa_per_min, ev.min_onsets)
+    chosen = {**picked, "subset": "val"}
     det.meta["operating_point"] = chosen
     return {"chosen": chosen, "curve": rows}
 
