@@ -83,6 +83,9 @@ def test_seeds_add_a_training_seed_axis_to_every_table():
     assert len(jobs) == 3 * EXPECTED_JOBS["methods"]
     seeds = sorted({o for job in jobs for o in job if o.startswith("train.seed=")})
     assert seeds == ["train.seed=0", "train.seed=1", "train.seed=2"]
+    # ... but the learning curve, whose spread is over its five folds
+    jobs, _ = sweep_jobs("table=learning_curve", "seeds=3")
+    assert len(jobs) == EXPECTED_JOBS["learning_curve"]
 
 
 def test_untagged_jobs_land_in_the_table_their_choices_match():

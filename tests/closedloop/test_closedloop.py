@@ -13,6 +13,7 @@ from hydra import compose, initialize_config_module
 
 from snapfit.closedloop.config import trial_cfg
 from snapfit.closedloop.episode import load_episode, save_episode
+from snapfit.closedloop.report import summarise
 from snapfit.closedloop.trial import TrialResult, run_trial
 from snapfit.sim.parts import load_part
 from snapfit.sim.vic import VICParams, stiffness
@@ -46,6 +47,14 @@ def test_fixed_impedance_episode(runs: dict[str, TrialResult]) -> None:
     # the oracle fires its configured 20 ms after the snap-through (at the next 10 ms tick)
     assert 20.0 <= m["latency_ms"] <= 30.0 and m["false_triggers"] == 0
     assert ep.snap_times == [m["snap_s"]] and m["onset_label_s"] <= m["snap_s"]
+    # latency from the label onset = from the drop end + the drop itself
+    drop_ms = (m["snap_s"] - m["onset_label_s"]) * 1e3
+    assert m["latency_onset_ms"] == pytest.approx(m["latency_ms"] + drop_ms)
+    s = summarise([m, runs["vic"].metrics])
+    assert s["latency_median_ms"] == pytest.approx(
+        np.median([m["latency_onset_ms"], runs["vic"].metrics["latency_onset_ms"]])
+    )
+    assert s["latency_p95_ms"] >= s["latency_median_ms"]
     assert m["F_max_N"] >= m["F_pre_snap_N"] > 5.0  # the latch really was pushed through
     assert m["eps_sync_mm"] > 0 and m["eps_dec_mm"] > 0
 

@@ -33,6 +33,11 @@ def _ms(xs: list[float | None]) -> tuple[float, float, int]:
     return float(v.mean()), float(v.std()), int(v.size)
 
 
+def _pct(xs: list[float | None], q: float) -> float:
+    v = [x for x in xs if x is not None]
+    return float(np.percentile(v, q)) if v else float("nan")
+
+
 def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     n = len(rows)
     ok = sum(r["success"] for r in rows)
@@ -66,8 +71,12 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "F_max_success_mean_N": f_ok[0],
         "F_max_success_std_N": f_ok[1],
         "detected": sum(r["detected"] for r in rows),
-        "latency_mean_ms": lat[0],
+        "latency_mean_ms": lat[0],  # from the end of the latch drop
         "latency_std_ms": lat[1],
+        # from the label onset (issue 19): median and 95th percentile over detected trials
+        "latency_median_ms": _pct([r.get("latency_onset_ms") for r in rows], 50),
+        "latency_p95_ms": _pct([r.get("latency_onset_ms") for r in rows], 95),
+        "latency_drop_median_ms": _pct([r["latency_ms"] for r in rows], 50),
         "false_triggers": sum(r["false_triggers"] for r in rows),
         "repeat_alarms": sum(r.get("repeat_alarms", 0) for r in rows),
         "alarms_outside_gate": sum(r.get("alarms_outside_gate", 0) for r in rows),
@@ -94,7 +103,8 @@ TABLE_COLS = (
     "F pre/post snap (N)",
     "outcomes",
     "detected",
-    "latency (ms)",
+    "latency from onset p50/p95 (ms)",
+    "latency from drop end (ms)",
     "false triggers",
     "eps_sync (mm)",
     "eps_dec (mm)",
@@ -104,6 +114,11 @@ TABLE_COLS = (
 
 def _pm(m: float, s: float, fmt: str = ".1f") -> str:
     return "n/a" if not np.isfinite(m) else f"{m:{fmt}} +- {s:{fmt}}"
+
+
+def _p50_95(s: dict[str, Any]) -> str:
+    m, p = s.get("latency_median_ms", float("nan")), s.get("latency_p95_ms", float("nan"))
+    return "n/a" if not np.isfinite(m) else f"{m:.0f} / {p:.0f}"
 
 
 def _row_order(s: dict[str, Any]) -> tuple:
@@ -134,7 +149,8 @@ def table_rows(summaries: list[dict[str, Any]]) -> list[dict[str, str]]:
                 f"{s['F_post_snap_mean_N']:.1f}",
                 "outcomes": " ".join(f"{k}:{v}" for k, v in sorted(s["outcomes"].items())),
                 "detected": f"{s['detected']}/{n}",
-                "latency (ms)": _pm(s["latency_mean_ms"], s["latency_std_ms"], ".0f"),
+                "latency from onset p50/p95 (ms)": _p50_95(s),
+                "latency from drop end (ms)": _pm(s["latency_mean_ms"], s["latency_std_ms"], ".0f"),
                 "false triggers": str(s["false_triggers"])
                 + (f" (+{s['repeat_alarms']} repeats)" if s.get("repeat_alarms") else ""),
                 "eps_sync (mm)": _pm(s["eps_sync_mean_mm"], s["eps_sync_std_mm"]),

@@ -317,7 +317,12 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
         "snap_s": onset,
         "onset_label_s": law.onsets[0] if law.onsets else None,
         "detected": latency is not None,
+        # from the end of the latch drop (what the detector can see), and from the label
+        # onset (the depth crossing the latch peak: the dataset's and issue 19's reference)
         "latency_ms": None if latency is None else latency * 1e3,
+        "latency_onset_ms": (
+            None if latency is None or not law.onsets else (onset + latency - law.onsets[0]) * 1e3
+        ),
         "false_triggers": false_trig,
         "repeat_alarms": repeats,
         "alarms_outside_gate": ungated,

@@ -109,7 +109,9 @@ class Detector(ABC):
     def predict_proba(self, windows: Any) -> np.ndarray:
         """Snap probability per raw window ``[N, T, C]`` -> ``p[N]`` float64."""
         x = self.check_windows(windows)
-        return self._proba_normed(self.normalizer(x))
+        z, b = self.normalizer(x), TrainConfig.eval_batch  # L2-sized batches (config.py)
+        out = [self._proba_normed(z[i : i + b]) for i in range(0, len(z), b)]
+        return np.concatenate(out) if out else np.empty(0)
 
     def predict_set(self, ws: WindowSet, batch: int = TrainConfig.eval_batch) -> np.ndarray:
         """Probabilities for a raw WindowSet, normalising its rows once."""

@@ -16,3 +16,5 @@ hydra:
   sweeper:
     params:
       split.fold: 0,1,2,3,4
+      # the spread is over the five folds (the paper's); `seeds=N` adds no axis here
+      train.seed: 0
