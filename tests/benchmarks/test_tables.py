@@ -23,7 +23,8 @@ def rec(status="ok", **choices):
 def test_paper_numbers_cover_every_table_and_name_real_things():
     paper = tables.paper_tables()
     closed_loop = {"insertion_schemes", "ds_tracking"}  # snapfit.closedloop.report's
-    assert set(paper) - closed_loop == {s.name for s in tables.SPECS}
+    ours_only = {"window_length"}  # issue 19's trade-off: the paper prints no such table
+    assert set(paper) - closed_loop == {s.name for s in tables.SPECS} - ours_only
     assert paper["sensor_modalities"]["rows"]["joint_velocity"]["f1"] == 0.8822
     assert paper["methods"]["rows"]["snapnet"]["tp"] == 440
     models = {p.name.removesuffix(".yaml") for p in CONF.joinpath("model").iterdir()}
@@ -46,6 +47,7 @@ EXPECTED_JOBS = {
     "detection_fr3": 1,
     "detection_heal": 1,
     "learning_curve": 5,
+    "window_length": 6,  # (snapnet, cnn1d) x T in (14, 30, 50)
 }
 
 
@@ -230,3 +232,15 @@ def test_parts_and_curve_tables_fold_seeds():
     assert df["f1 seed 1"].round(6).tolist() == [0.5, 0.9]
     assert df["folds"].tolist() == [3, 3] and df["mean_f1 ±"].notna().all()
     assert not any(c.startswith("f1 seed") for c in tables.summary(spec, df).columns)
+
+
+def test_window_length_rows_carry_the_operating_point_events():
+    r = rec(model="snapnet", protocol="causal", table="window_length")
+    r["job"] = {"overrides": ["table=window_length", "model=snapnet", "protocol.window=14"]}
+    op = {"threshold": 0.4, "recall": 0.97, "latency_ms_p50": 30.0, "latency_ms_p95": 60.0}
+    r["metrics"] = {"window": {"f1": 0.8}, "event": {"recall": 0.5}, "event_operating_point": op}
+    df = tables.build(tables.SPEC_BY_NAME["window_length"], [r])
+    row = df[df["key"] == "snapnet/T=14"].iloc[0]
+    assert row["status"] == "ok" and row["event recall"] == 0.97  # not the window-F1 tau's
+    assert row["event latency_ms_p95"] == 60.0 and row["event threshold"] == 0.4
+    assert (df[df["key"] != "snapnet/T=14"]["status"] == "not run").all()

@@ -1,9 +1,7 @@
 """The paper's tables, rebuilt from job records, with the published numbers beside ours.
 
-A :class:`TableSpec` says which jobs belong to a table (jobs tagged with its
-name by ``table=<name>``, or untagged jobs whose group choices match
-``fixed``), what a row is (a modality, a model, a part ...), and which metrics
-are its columns. The published numbers come from ``snapfit/data/paper_tables.yaml``.
+Which jobs make which table is :mod:`snapfit.benchmarks.table_specs` (``TableSpec``,
+``SPECS``). The published numbers come from ``snapfit/data/paper_tables.yaml``.
 
 Every job of a sweep is one row of ``results``; a failed or interrupted job is a
 row with its status and error, never a missing row. ``build`` gives one row per job,
@@ -14,136 +12,23 @@ mean +- 95 % CI (the Markdown and the plots, see :mod:`snapfit.benchmarks.seeds`
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from collections.abc import Iterable
 from typing import Any
 
 import pandas as pd
 
-from snapfit.benchmarks.ranking import kendall_footer
 from snapfit.benchmarks.seeds import mean_ci, seed_of, without_seed
-from snapfit.markdown import table_lines
-from snapfit.paper import paper_tables
-
-Record = dict[str, Any]
-WINDOW_METRICS = ("accuracy", "precision", "recall", "f1")
-
-
-def choice(rec: Record, group: str) -> str | None:
-    return (rec.get("choices") or {}).get(group)
-
-
-@dataclass(frozen=True)
-class TableSpec:
-    name: str
-    title: str
-    kind: str  # "window" (one row per job), "parts" (one row per part), "curve" (a figure)
-    row_of: Callable[[Record], str] = lambda r: str(choice(r, "model"))
-    columns: tuple[str, ...] = WINDOW_METRICS
-    fixed: dict[str, str] = field(default_factory=dict)  # untagged jobs: choices that must match
-    rows: tuple[str, ...] = ()  # untagged jobs: row keys accepted (default: the paper's)
-    event_columns: tuple[str, ...] = ()
-    robot: str | None = None  # "parts" tables: count only this robot's test trials
-    labels: dict[str, str] = field(default_factory=dict)  # row names the paper lacks
-    # a line printed under the Markdown table, from its summary (None: nothing)
-    footer: Callable[[pd.DataFrame], str | None] | None = None
-
-    @property
-    def paper(self) -> dict[str, Any]:
-        return paper_tables().get(self.name, {})
-
-    def accepts(self, rec: Record) -> bool:
-        tag = choice(rec, "table")
-        if tag is not None:
-            return tag == self.name
-        if not self.fixed or any(choice(rec, k) != v for k, v in self.fixed.items()):
-            return False
-        rows = self.rows or tuple(self.paper.get("rows", {}))
-        return self.kind != "window" or self.row_of(rec) in rows
-
-
-#: the one-number floor model (snapfit/models/threshold.py), a row of Tables III and IV
-FLOOR = "threshold"
-
-
-def _modality_row(rec: Record) -> str:
-    """Table III's row: the modality for the 1D-CNN, ``<model>/<modality>`` otherwise."""
-    model, modality = choice(rec, "model"), str(choice(rec, "modality"))
-    return modality if model in (None, "cnn1d") else f"{model}/{modality}"
-
-
-def _with_floor_rows() -> tuple[tuple[str, ...], dict[str, str]]:
-    """Table III's rows in the paper's order, each modality followed by its floor row."""
-    rows: list[str] = []
-    labels: dict[str, str] = {}
-    for key, paper in paper_tables()["sensor_modalities"]["rows"].items():
-        rows += [key, f"{FLOOR}/{key}"]
-        labels[f"{FLOOR}/{key}"] = f"floor: one threshold, {paper.get('label', key)}"
-    return tuple(rows), labels
-
-
-_MODALITY_ROWS, _FLOOR_LABELS = _with_floor_rows()
-
-SPECS: tuple[TableSpec, ...] = (
-    TableSpec(
-        "sensor_modalities",
-        "Table III - sensor modalities, common 1D-CNN (and the threshold floor), segmented",
-        "window",
-        row_of=_modality_row,
-        fixed={"protocol": "segmented", "split": "random"},
-        rows=_MODALITY_ROWS,
-        labels=_FLOOR_LABELS,
-        footer=kendall_footer,
-    ),
-    TableSpec(
-        "methods",
-        "Table IV - methods on joint velocity (80/10/10 split, segmented)",
-        "window",
-        columns=("tp", "tn", "accuracy", "recall", "precision", "f1"),
-        fixed={"modality": "joint_velocity", "protocol": "segmented", "split": "random"},
-        rows=(FLOOR, "svm", "rrnn", "snapnet"),
-        labels={FLOOR: "floor: one threshold (ours)"},
-    ),
-    TableSpec(
-        "ablation",
-        "Table V - SnapNet ablation (joint velocity, segmented)",
-        "window",
-        fixed={"modality": "joint_velocity", "protocol": "segmented", "split": "random"},
-    ),
-    TableSpec(
-        "streaming_gap",
-        "Streaming gap - the same models, segmented vs streaming windows, window + event metrics",
-        "window",
-        row_of=lambda r: f"{choice(r, 'model')}/{choice(r, 'protocol')}",
-        columns=("precision", "recall", "f1", "auprc"),
-        fixed={"modality": "joint_velocity", "split": "random"},
-        rows=tuple(f"{m}/{p}" for m in ("cnn1d", "snapnet") for p in ("segmented", "streaming")),
-        labels={
-            "cnn1d/segmented": "1D-CNN, segmented",
-            "cnn1d/streaming": "1D-CNN, streaming",
-            "snapnet/segmented": "SnapNet, segmented",
-            "snapnet/streaming": "SnapNet, streaming",
-        },
-        event_columns=("recall", "latency_ms_mean", "false_alarms_per_min"),
-    ),
-    TableSpec(
-        "detection_fr3", "Per-part detection on held-out FR3-like trials", "parts", robot="fr3"
-    ),
-    TableSpec(
-        "detection_heal",
-        "Per-part detection on the Heal-like robot (trained on FR3-like only)",
-        "parts",
-        fixed={"split": "cross_robot"},
-        robot="heal",
-    ),
-    TableSpec(
-        "learning_curve",
-        "Learning curve - test F1 vs epoch, mean +- std over folds",
-        "curve",
-        fixed={"model": "snapnet", "split": "kfold"},
-    ),
+from snapfit.benchmarks.table_specs import (  # noqa: F401  (re-exported: the tables' API)
+    FLOOR,
+    SPEC_BY_NAME,
+    SPECS,
+    WINDOW_METRICS,
+    Record,
+    TableSpec,
+    choice,
 )
-SPEC_BY_NAME = {s.name: s for s in SPECS}
+from snapfit.markdown import table_lines
+from snapfit.paper import paper_tables  # noqa: F401  (re-exported)
 
 
 # -- cell helpers ---------------------------------------------------------------------------
@@ -237,7 +122,7 @@ def window_table(spec: TableSpec, records: list[Record]) -> pd.DataFrame:
                 row[col] = metric(rec, col) if rec else None
                 row[f"{col} (paper)"] = paper.get(col)
             for col in spec.event_columns:
-                row[f"event {col}"] = metric(rec, col, "event") if rec else None
+                row[f"event {col}"] = metric(rec, col, spec.event_part) if rec else None
             row.update(_seed_columns(rec))
             row["status"] = status_note(rec) if rec else "not run"
             row["job"] = job_name(rec) if rec else ""
