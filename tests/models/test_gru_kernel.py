@@ -74,3 +74,12 @@ def test_snapnet_same_with_and_without_the_kernel(monkeypatch: pytest.MonkeyPatc
         monkeypatch.setattr(gru_kernel, "library", lambda: None)
         plain = m(x)
     torch.testing.assert_close(fused, plain, rtol=1e-5, atol=1e-6)
+
+
+def test_loading_the_kernel_keeps_subnormal_floats() -> None:
+    # a library built with -ffast-math sets FTZ/DAZ for the whole process on load
+    import numpy as np
+
+    assert gru_kernel.library() is not None
+    tiny = np.float32(1e-38) * np.float32(1e-3)  # 1e-41: subnormal in float32
+    assert tiny != 0 and torch.tensor(1e-38) * 1e-3 != 0

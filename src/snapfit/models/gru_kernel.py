@@ -10,7 +10,7 @@ parameters (state dicts are unchanged), so a checkpoint is the same with or with
 (``tests/models/test_gru_kernel.py`` compares outputs and gradients with ``nn.GRU``).
 
 The C source is compiled once per machine with the system compiler (``cc``, ``gcc``
-or ``$CC``; ``-O3 -march=native -ffast-math``) into ``cache_root()/kernels``, named by
+or ``$CC``; ``-O3 -march=native``, no fast-math) into ``cache_root()/kernels``, named by
 the hash of source, flags and compiler, and loaded with ctypes. Without a compiler, for
 non-float32 or non-CPU tensors, or with ``SNAPFIT_FUSED_GRU=0``, ``gru_sequence`` runs
 ``nn.GRU`` itself: same numbers up to float rounding, just slower. The kernel is
@@ -32,9 +32,14 @@ import torch
 from torch import nn
 
 SOURCE = Path(__file__).with_name("gru_kernel.c")
+# Not -ffast-math: gcc 12 then links crtfastmath.o into the library, whose load switches
+# subnormals off (FTZ/DAZ) for the whole process, numpy included. The flags below are
+# -ffast-math's parts that the gate loops need to vectorise (reciprocal and reassociated
+# arithmetic, no NaN/inf/errno care), without that process-wide side effect.
 FLAGS = [
-    "-O3", "-march=native", "-mprefer-vector-width=512", "-ffast-math", "-fopenmp-simd",
-    "-shared", "-fPIC",
+    "-O3", "-march=native", "-mprefer-vector-width=512", "-fno-math-errno",
+    "-fno-trapping-math", "-ffinite-math-only", "-fno-signed-zeros", "-freciprocal-math",
+    "-fassociative-math", "-fopenmp-simd", "-shared", "-fPIC",
 ]  # fmt: skip
 _P = ctypes.POINTER(ctypes.c_float)
 
