@@ -283,7 +283,8 @@ class TorchDetector(Detector):
     @torch.inference_mode()
     def _proba_normed(self, z: np.ndarray) -> np.ndarray:
         self.module.eval()
-        logits = self.module(torch.from_numpy(np.ascontiguousarray(z, np.float32)))
+        # writeable too: torch warns on (and must not write into) a read-only strided view
+        logits = self.module(torch.from_numpy(np.require(z, np.float32, ["C", "W"])))
         return torch.sigmoid(logits).double().numpy()
 
     def _save_state(self, d: Path) -> None:
