@@ -243,4 +243,9 @@ def test_window_length_rows_carry_the_operating_point_events():
     row = df[df["key"] == "snapnet/T=14"].iloc[0]
     assert row["status"] == "ok" and row["event recall"] == 0.97  # not the window-F1 tau's
     assert row["event latency_ms_p95"] == 60.0 and row["event threshold"] == 0.4
+    assert row["events at"] == "operating point"
+    # no operating point chosen (too few validation onsets): the window tau's events, said so
+    del r["metrics"]["event_operating_point"]
+    row = tables.build(tables.SPEC_BY_NAME["window_length"], [r]).iloc[0]
+    assert row["event recall"] == 0.5 and row["events at"] == "window-F1 tau"
     assert (df[df["key"] != "snapnet/T=14"]["status"] == "not run").all()

@@ -121,13 +121,26 @@ def window_table(spec: TableSpec, records: list[Record]) -> pd.DataFrame:
             for col in spec.columns:
                 row[col] = metric(rec, col) if rec else None
                 row[f"{col} (paper)"] = paper.get(col)
+            part = _event_part(spec, rec)
             for col in spec.event_columns:
-                row[f"event {col}"] = metric(rec, col, spec.event_part) if rec else None
+                row[f"event {col}"] = metric(rec, col, part) if rec else None
+            if spec.event_part != "event":  # say which threshold the event columns are at
+                row["events at"] = "" if rec is None else _EVENTS_AT[part]
             row.update(_seed_columns(rec))
             row["status"] = status_note(rec) if rec else "not run"
             row["job"] = job_name(rec) if rec else ""
             rows.append(row)
     return pd.DataFrame(rows, dtype=object)  # object: counts stay ints, gaps stay None
+
+
+_EVENTS_AT = {"event_operating_point": "operating point", "event": "window-F1 tau"}
+
+
+def _event_part(spec: TableSpec, rec: Record | None) -> str:
+    """The spec's event block, or the window-F1 tau's where the job chose no operating
+    point (too few validation onsets: ``event.min_onsets``)."""
+    metrics = (rec or {}).get("metrics") or {}
+    return spec.event_part if metrics.get(spec.event_part) else "event"
 
 
 def _seed_columns(rec: Record | None) -> dict[str, Any]:
@@ -299,6 +312,8 @@ def window_summary(spec: TableSpec, df: pd.DataFrame) -> pd.DataFrame:
             row[col], row[f"{col} ±"] = mean, half
             if f"{col} (paper)" in g:
                 row[f"{col} (paper)"] = g[f"{col} (paper)"].iloc[0]
+        if "events at" in g:
+            row["events at"] = _joined(ok["events at"]) if len(ok) else ""
         row["seeds"] = len(ok)
         row["status"] = _joined(g["status"])
         row["job"] = " ".join(str(j) for j in g["job"] if j)
