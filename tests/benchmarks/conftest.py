@@ -1,12 +1,10 @@
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
+from snapcli import run_snapfit
 from snapfit.dataset import write_dataset
 from trialgen import channels, fixture_trials
 
@@ -19,19 +17,6 @@ def mixed_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     trials = fixture_trials(45) + fixture_trials(24, start=100, robot="heal")
     write_dataset(path, trials, channels(), trials_per_file=20)
     return path
-
-
-def run_snapfit(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    """The real CLI in a subprocess, one torch thread, a private dataset cache."""
-    env = dict(os.environ, OMP_NUM_THREADS="1", SNAPFIT_CACHE=str(cwd / "cache"))
-    return subprocess.run(
-        [sys.executable, "-m", "snapfit.cli", *args],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        env=env,
-        timeout=240,
-    )
 
 
 @pytest.fixture

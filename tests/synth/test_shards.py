@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from snapcli import run_snapfit
 from snapfit.dataset import merge as merge_mod
 from snapfit.dataset import open_dataset, validate, write_dataset
 from snapfit.dataset.merge import merge
@@ -22,18 +23,6 @@ from snapfit.errors import SnapfitError
 from trialgen import channels, fixture_trials
 
 TINY = ["preset=tiny", "n_trials=6", "progress=false"]
-
-
-def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    env = dict(os.environ, OMP_NUM_THREADS="1", SNAPFIT_CACHE=str(cwd / "cache"))
-    return subprocess.run(
-        [sys.executable, "-m", "snapfit.cli", *args],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        env=env,
-        timeout=300,
-    )
 
 
 def _same_trials(a: Path, b: Path) -> None:
@@ -57,12 +46,12 @@ def _inodes(root: Path) -> dict[str, tuple[int, str]]:
 
 
 def test_sharded_synth_equals_unsharded_local_and_submitit(tmp_path: Path):
-    r = _cli("synth", *TINY, f"out={tmp_path / 'one'}", cwd=tmp_path)
+    r = run_snapfit("synth", *TINY, f"out={tmp_path / 'one'}", cwd=tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
-    r = _cli("synth", *TINY, "shards=3", f"out={tmp_path / 'local'}", cwd=tmp_path)
+    r = run_snapfit("synth", *TINY, "shards=3", f"out={tmp_path / 'local'}", cwd=tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     assert "from 3 shards" in r.stdout and "BasicLauncher" in r.stdout
-    r = _cli(
+    r = run_snapfit(
         "synth",
         *TINY,
         "shards=3",
@@ -169,7 +158,7 @@ def test_merge_bad_input_is_one_line_and_touches_nothing(
     tmp_path: Path, sources, extra, out, expected
 ):
     before = {k: _inodes(p) for k, p in sources.items() if k != "not_a_dataset"}
-    r = _cli(
+    r = run_snapfit(
         "merge", f"out={tmp_path / out}", f"sources=[{sources['a']},{sources[extra]}]", cwd=tmp_path
     )
     assert r.returncode == 2, r.stdout + r.stderr
@@ -233,7 +222,7 @@ def test_failed_shard_is_one_line_and_a_rerun_resumes(tmp_path: Path):
     assert not out.exists()
     done = list((tmp_path / ".ds.shards").glob("*/shard-000/meta/info.json"))
     assert len(done) == 1  # shard 0 finished and is kept for the rerun
-    r = _cli(*args, f"out={out}", cwd=tmp_path)
+    r = run_snapfit(*args, f"out={out}", cwd=tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     assert "from 2 shards (1 run now" in r.stdout
     assert validate(out)["counts"]["trials"] == 4

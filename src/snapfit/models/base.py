@@ -108,10 +108,8 @@ class Detector(ABC):
 
     def predict_proba(self, windows: Any) -> np.ndarray:
         """Snap probability per raw window ``[N, T, C]`` -> ``p[N]`` float64."""
-        x = self.check_windows(windows)
-        z, b = self.normalizer(x), TrainConfig.eval_batch  # L2-sized batches (config.py)
-        out = [self._proba_normed(z[i : i + b]) for i in range(0, len(z), b)]
-        return np.concatenate(out) if out else np.empty(0)
+        z = self.normalizer(self.check_windows(windows))
+        return self._proba_batched(len(z), z.__getitem__)
 
     def predict_set(self, ws: WindowSet, batch: int = TrainConfig.eval_batch) -> np.ndarray:
         """Probabilities for a raw WindowSet, normalising its rows once."""
@@ -119,7 +117,12 @@ class Detector(ABC):
         return self._proba_normed_set(z, batch)
 
     def _proba_normed_set(self, z: WindowSet, batch: int) -> np.ndarray:
-        out = [self._proba_normed(z.batch(slice(i, i + batch))) for i in range(0, len(z), batch)]
+        return self._proba_batched(len(z), z.batch, batch)
+
+    def _proba_batched(self, n: int, take: Any, batch: int = TrainConfig.eval_batch) -> np.ndarray:
+        """p for ``n`` normalised windows, ``take(slice)`` giving each batch of them
+        (L2-sized batches by default: ``TrainConfig.eval_batch``)."""
+        out = [self._proba_normed(take(slice(i, i + batch))) for i in range(0, n, batch)]
         return np.concatenate(out) if out else np.empty(0)
 
     def streamer(self) -> Streamer:

@@ -104,9 +104,5 @@ def stream_probabilities(
         return p
     z = det.normalizer(x)
     view = sliding_window_view(z, T, axis=0).transpose(0, 2, 1)
-    out = [
-        det._proba_normed(np.ascontiguousarray(view[i : i + batch]))
-        for i in range(0, len(view), batch)
-    ]
-    p[T - 1 :] = np.concatenate(out)
+    p[T - 1 :] = det._proba_batched(len(view), view.__getitem__, batch)
     return p
