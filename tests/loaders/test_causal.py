@@ -58,11 +58,21 @@ def test_positives_only_while_the_onset_is_fresh() -> None:
     end = starts + 49
     lag = end - 150
     assert sorted(lag[lab == 1].tolist()) == [3, 4, 5]
-    # left out: not yet visible (0..2) and just past (6..8)
+    # left out: not yet visible (0..2) and, by default, every window that still holds the
+    # onset after lag_max (6..49): after an on-time alarm the detector is refractory there
     kept = set(lag.tolist())
-    assert not ({0, 1, 2, 6, 7, 8} & kept)
-    # every other window of the trial is a negative, older onsets included
-    assert len(starts) == 251 - 6 and (lab[lag > 8] == 0).all() and (lab[lag < 0] == 0).all()
+    assert not ({0, 1, 2} | set(range(6, 50))) & kept
+    # every other window of the trial is a negative: before the onset and once it has left
+    assert len(starts) == 251 - 47 and (lab[lag >= 50] == 0).all() and (lab[lag < 0] == 0).all()
+
+
+def test_an_explicit_gap_leaves_out_only_the_just_past() -> None:
+    p = causal(window=50, neg_per_trial=None, neg_stride=1, gap_s=0.03)
+    starts, lab = label_trial(300, np.array([150]), p, 100.0)
+    lag = starts + 49 - 150
+    assert not ({0, 1, 2, 6, 7, 8} & set(lag.tolist()))
+    # older onsets still in the window are negatives with an explicit gap
+    assert len(starts) == 251 - 6 and (lab[lag > 8] == 0).all()
 
 
 def test_hard_negatives_survive_thinning() -> None:

@@ -35,10 +35,17 @@ class Protocol:
     lag_max_s: float | None = None
     stride: int = 1
     # causal: windows whose onset lag is in [0, lag_min_s) (not yet visible) or in
-    # (lag_max_s, lag_max_s + gap_s] (just too old) are left out, neither positive nor
-    # negative; a negative with a hard-negative event (first contact, release, a confounder)
-    # in its most recent hard_s is kept even when neg_per_trial / neg_stride thin the rest
-    gap_s: float = 0.03
+    # (lag_max_s, lag_max_s + gap_s] (too old to be on time) are left out, neither positive
+    # nor negative. None: every window that still holds the onset (gap = the rest of the
+    # window). Why: after its first alarm the event detector is refractory for
+    # event.refractory_s (1 s), so what it says on these windows is acted on only when it
+    # missed the on-time ones, and then a late alarm is a late detection, not a false one;
+    # labelling them negative taught the model to suppress the very evidence of the snap
+    # (SnapNet T=50, paper FR3 data: test AUPRC 0.08 with gap_s=0.03, 0.65 with the window's
+    # rest; event recall at tau 19/54 vs 41/54; README "Latency").
+    # A negative with a hard-negative event (first contact, release, a confounder) in its
+    # most recent hard_s is kept even when neg_per_trial / neg_stride thin the rest.
+    gap_s: float | None = None
     hard_s: float = 0.1
 
     def __post_init__(self) -> None:
@@ -53,7 +60,7 @@ class Protocol:
             if getattr(self, k) < 1:
                 raise SnapfitError(f"protocol.{k} must be >= 1, got {getattr(self, k)}")
         for k in ("pre_s", "transient_s", "guard_s", "lag_min_s", "lag_max_s", "gap_s", "hard_s"):
-            if getattr(self, k) < 0:
+            if getattr(self, k) is not None and getattr(self, k) < 0:
                 raise SnapfitError(f"protocol.{k} must be >= 0, got {getattr(self, k)}")
         if self.lag_max_s < self.lag_min_s:
             raise SnapfitError("protocol.lag_max_s must not be below lag_min_s")

@@ -22,10 +22,11 @@ Labelling rules (sample index ``s`` = snap onset, window rows ``[a, a+T)``,
 * ``causal`` (deployment): the streaming rule for positives (conf/protocol/causal.yaml
   derives ``lag_min`` from the sensor chain's delay and sets ``lag_max`` so that the last
   positive window ends <= 50 ms after the onset). Windows with an onset lag in
-  ``[0, lag_min)`` (not visible yet) or ``(lag_max, lag_max + gap]`` (just past) are left
-  out. Every other window of the trial is a negative, taken every ``neg_stride`` rows and
-  thinned to ``neg_per_trial``; but a negative whose most recent ``hard`` rows hold a
-  hard-negative event (:func:`hard_negative_times`: first contact, release, trajectory
+  ``[0, lag_min)`` (not visible yet) or ``(lag_max, lag_max + gap]`` (too old to be on
+  time; by default every window that still holds the onset) are left out. Every other
+  window of the trial is a negative, taken every ``neg_stride`` rows and thinned to
+  ``neg_per_trial``; but a negative whose most recent ``hard`` rows hold a hard-negative
+  event (:func:`hard_negative_times`: first contact, release, trajectory
   stop, fracture, every confounder the synthesis drew) is always kept.
 """
 
@@ -87,7 +88,8 @@ def _causal(
     starts = np.arange(0, n - T + 1, dtype=np.int64)
     end = starts + T - 1
     lo, hi = round(proto.lag_min_s * rate_hz), round(proto.lag_max_s * rate_hz)
-    gap, recent = round(proto.gap_s * rate_hz), round(proto.hard_s * rate_hz)
+    recent = round(proto.hard_s * rate_hz)
+    gap = T - 1 - hi if proto.gap_s is None else round(proto.gap_s * rate_hz)
     if hi > T - 1:
         raise SnapfitError(
             f"causal: lag_max_s ({proto.lag_max_s} s = {hi} samples) must lie inside "

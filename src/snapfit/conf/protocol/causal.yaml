@@ -1,7 +1,8 @@
 # deployment protocol (issue 19): positive only while the snap onset is among the window's
 # last few samples, so a detector learns to fire within 50 ms of the onset, not on old snaps.
 # positive iff lag_min_s <= (window end - onset) <= lag_max_s; lags in [0, lag_min_s) and
-# (lag_max_s, lag_max_s + gap_s] are left out; every other window of the trial is a negative,
+# (lag_max_s, lag_max_s + gap_s] (default: while the onset is in the window) are left out;
+# every other window of the trial is a negative,
 # and those with first contact, release, stop, fracture or a confounder in their last hard_s
 # are kept however neg_stride / neg_per_trial thin the rest.
 # other values and sources: snapfit/loaders/config.py Protocol (LAGS holds the same two
