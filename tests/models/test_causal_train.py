@@ -81,7 +81,12 @@ def test_choose_follows_the_stated_rule() -> None:
     c = choose(rows, min_recall=0.95, max_fa_per_min=1.0)
     assert c["threshold"] == 0.7 and c["rule_met"]  # lowest p95 among the admissible
     c = choose(rows, min_recall=0.99, max_fa_per_min=0.1)  # none admissible
-    assert c["threshold"] == 0.7 and not c["rule_met"]  # fewest FA, then highest recall
+    assert c["threshold"] == 0.7 and not c["rule_met"]  # in the FA budget, highest recall
+    short = [{**r, "recall": min(r["recall"], 0.98)} for r in rows]
+    c = choose(short, min_recall=0.99, max_fa_per_min=1.0)
+    assert c["threshold"] == 0.5 and not c["rule_met"]  # the budget spent on recall
+    over = [{**r, "fa_per_min": r["fa_per_min"] + 2.0} for r in rows]  # none in the budget
+    assert choose(over, 0.95, 1.0)["threshold"] == 0.7  # fewest FA, then highest recall
     none = [{**r, "recall": None, "latency_p50_ms": None, "latency_p95_ms": None} for r in rows]
     assert choose(none, 0.95, 1.0)["threshold"] is None  # no onset: nothing chosen
     few = [{**r, "onsets": 5} for r in rows]  # too few onsets to trust a recall of 0.95
@@ -160,3 +165,28 @@ def test_max_windows_keeps_the_hard_negatives(contact_ds: Path) -> None:
     hard = idx[idx["hard"]]
     assert {(int(t), int(s)) for t, s in zip(hard["trial_id"], hard["start"], strict=True)} <= kept
     assert np.isin(ws.labels, [0, 1]).all()
+
+
+def test_resample_draws_each_epochs_negatives_afresh(contact_ds: Path) -> None:
+    import numpy as np
+
+    from snapfit.loaders import Protocol, build_windows
+    from snapfit.models import get
+    from snapfit.models.config import TrainConfig
+
+    ds = open_dataset(contact_ds)
+    proto = Protocol(name="causal", window=24)
+    pool = build_windows(ds, ds.trials, ds.modality_channels("joint_velocity"), proto, 0)
+    n_pos, n_hard = pool.positives, int(pool.hard.sum())
+    cap = n_pos + n_hard + 30
+    a, b = pool.thinned(cap, 1), pool.thinned(cap, 2)
+    for d in (a, b):  # each draw: every positive and hard negative, 30 easy negatives
+        assert len(d) == cap and pool.labels[d].sum() == n_pos and pool.hard[d].sum() == n_hard
+    assert set(a) != set(b)  # ... but not the same 30
+    # a model without epochs is thinned once; a torch model keeps the pool and draws
+    # `cap` windows every epoch (its epochs cost the same as a capped run's)
+    cfg = TrainConfig(epochs=2, max_windows=cap, resample=True, progress=False)
+    torch_det = get("cnn1d", width=8, head=8)
+    torch_det.fit(pool, pool, cfg)
+    assert get("threshold").resamples is False and torch_det.resamples is True
+    assert len(np.unique(np.concatenate([a, b]))) > cap

@@ -98,6 +98,9 @@ def test_one_detection_is_never_credited_to_two_onsets() -> None:
     assert m["trials_detected"] == "0/1"
     assert m["per_part"]["lens_frame"]["latch_rate"] == "1/2"
     assert m["false_alarms"] == 0 and m["latency_from"] == "label onset"
+    # what a VIC trigger acts on: the first event after the first onset, 70 ms late
+    assert m["first_snap"]["recall"] == 1.0
+    assert m["first_snap"]["latency_ms_p50"] == pytest.approx(70.0)
     # two detections: each latch its own, latency from each label onset
     two = [TrialEvents(1, "lens_frame", [1.000, 1.055], 5.0, [1.020, 1.070])]
     m = event_metrics(two, tolerance_s=0.3)

@@ -141,6 +141,7 @@ SPECS: tuple[TableSpec, ...] = (
             "false_alarms_per_min",
             "latency_ms_p50",
             "latency_ms_p95",
+            "first_snap.recall",
         ),
         event_part="event_operating_point",
     ),

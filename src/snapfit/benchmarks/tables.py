@@ -33,7 +33,11 @@ from snapfit.paper import paper_tables  # noqa: F401  (re-exported)
 
 # -- cell helpers ---------------------------------------------------------------------------
 def metric(rec: Record, name: str, part: str = "window") -> float | int | None:
-    value = ((rec.get("metrics") or {}).get(part) or {}).get(name)
+    """``name`` may be dotted: ``first_snap.recall`` reads
+    ``metrics[part]["first_snap"]["recall"]``."""
+    value: Any = (rec.get("metrics") or {}).get(part) or {}
+    for key in name.split("."):
+        value = value.get(key) if isinstance(value, dict) else None
     if value is None or isinstance(value, bool):
         return None
     return value if isinstance(value, int) else float(value)  # counts stay integers

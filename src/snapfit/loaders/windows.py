@@ -227,6 +227,8 @@ class WindowSet:
     channels: list[str]
     trial_rows: dict[int, tuple[int, int]] = field(default_factory=dict)  # id -> (row0, n)
     trials: pd.DataFrame | None = None  # the metadata of the trials in this set
+    # causal: negatives with a hard-negative event in their last hard_s (kept by thinning)
+    hard: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.starts)
@@ -258,6 +260,7 @@ class WindowSet:
             self.channels,
             self.trial_rows,
             self.trials,
+            self.hard,
         )
 
     def subset(self, keep: np.ndarray) -> WindowSet:
@@ -270,7 +273,15 @@ class WindowSet:
             self.channels,
             self.trial_rows,
             self.trials,
+            None if self.hard is None else self.hard[keep],
         )
+
+    def thinned(self, max_windows: int | None, seed: int) -> np.ndarray:
+        """Indices of at most ``max_windows`` of these windows (:func:`thin_negatives`);
+        all of them when there is no cap or the set is within it."""
+        if max_windows is None or len(self) <= max_windows:
+            return np.arange(len(self))
+        return thin_negatives(self.labels, max_windows, seed, self.hard)
 
     def trial(self, trial_id: int) -> np.ndarray:
         r0, n = self.trial_rows[int(trial_id)]
@@ -312,9 +323,10 @@ def build_windows(
         list(channels),
         rows,
         trials,
+        idx["hard"].to_numpy(bool),
     )
     if max_windows is not None and len(ws) > max_windows:
-        ws = ws.subset(thin_negatives(ws.labels, max_windows, seed, idx["hard"].to_numpy(bool)))
+        ws = ws.subset(ws.thinned(max_windows, seed))
     return ws
 
 

@@ -44,6 +44,7 @@ class Detector(ABC):
 
     name: ClassVar[str] = ""
     defaults: ClassVar[dict[str, Any]] = {}
+    resamples: ClassVar[bool] = False  # trains in epochs that train.resample can redraw
 
     def __init__(self, **hparams: Any) -> None:
         unknown = sorted(set(hparams) - set(self.defaults))
@@ -88,6 +89,8 @@ class Detector(ABC):
         Returns the per-epoch history (val F1 and, when ``test`` is given and
         ``cfg.curve`` is on, test F1)."""
         cfg = cfg or TrainConfig()
+        if cfg.resample and not self.resamples:  # no epochs to draw afresh for: once
+            train = train.subset(train.thinned(cfg.max_windows, cfg.seed))
         if len(train) == 0 or train.positives == 0:
             raise SnapfitError(f"training split has {len(train)} windows and no positives")
         self.channels, self.window = list(train.channels), int(train.window)
@@ -216,6 +219,7 @@ class TorchDetector(Detector):
     """A detector whose model is an ``nn.Module`` mapping [B, T, C] -> logits [B]."""
 
     module: nn.Module | None = None
+    resamples: ClassVar[bool] = True
 
     def build(self) -> nn.Module: ...
 
@@ -237,7 +241,9 @@ class TorchDetector(Detector):
         for epoch in bar:
             t0 = time.perf_counter()
             self.module.train()
-            order = gen.permutation(len(train))
+            # train.resample: this epoch's own draw of the capped negatives
+            draw = train.thinned(cfg.max_windows, cfg.seed * 1000 + epoch)
+            order = gen.permutation(draw if cfg.resample else len(train))
             total = 0.0
             for i in range(0, len(order), cfg.batch_size):
                 idx = order[i : i + cfg.batch_size]

@@ -35,6 +35,12 @@ class TrainConfig:
     focal_alpha: float = 0.25  # paper
     focal_gamma: float = 2.0  # paper
     max_windows: int | None = None  # cap on training windows (keeps positives, thins negatives)
+    # draw the capped negatives afresh every epoch from the whole training pool (every
+    # positive and hard negative kept) instead of once: an epoch costs the same, but over
+    # the run the model sees all of the pool. Epoch-trained models only; the others are
+    # thinned once. Causal SnapNet, paper FR3 data, cap 24 000 (README "Latency"): the
+    # pool holds 126 000 windows of which a fixed draw saw 19 %.
+    resample: bool = False
     progress: bool = True
     # windows per forward pass when scoring: at 128 a batch's activations stay in the
     # core's L2; measured on one thread, SnapNet scores 2.9x, 1D-CNN 1.6x, R-RNN 1.7x

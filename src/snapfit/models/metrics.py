@@ -104,8 +104,16 @@ def event_metrics(trials: Iterable[TrialEvents], tolerance_s: float, early_s: fl
     no onset are false alarms (per minute of recording), except repeats inside an onset's
     window (``duplicates``). Per part: "detected/total" counts of snap-bearing trials, as
     the paper's "14/15" table (a trial counts as detected when all of its onsets are),
-    and the same per latch (``latch_rate``) for parts with several latches."""
+    and the same per latch (``latch_rate``) for parts with several latches.
+
+    ``first_snap`` is what an event-triggered controller acts on: per snap-bearing trial,
+    the first event in [first onset - early, first onset + tolerance], its latency from
+    the first onset. Per-latch recall cannot reach it where latches engage closer than
+    the refractory time (two-latch parts of the catalog: 19-160 ms apart, refractory 1 s)
+    or closer than a causal detector's own delay."""
     per_trial, parts = [], {}
+    first_lat: list[float] = []
+    n_first = 0
     n_on = n_det = n_fa = n_dup = 0
     lat: list[float] = []
     total_s = 0.0
@@ -124,6 +132,11 @@ def event_metrics(trials: Iterable[TrialEvents], tolerance_s: float, early_s: fl
         lat += lats
         total_s += tr.duration_s
         if tr.onsets_s:
+            s0 = min(tr.onsets_s)
+            hit = [e for e in ev if s0 - early_s <= e <= s0 + tolerance_s]
+            n_first += 1
+            if hit:
+                first_lat.append((hit[0] - s0) * 1000.0)
             c = parts.setdefault(
                 tr.part, {"detected": 0, "trials": 0, "latches": 0, "latches_detected": 0}
             )
@@ -164,6 +177,13 @@ def event_metrics(trials: Iterable[TrialEvents], tolerance_s: float, early_s: fl
         "duplicates": n_dup,
         "false_alarms_per_min": n_fa / (total_s / 60.0) if total_s > 0 else math.nan,
         "no_snap_trials_clean": f"{clean_neg}/{n_neg}",
+        "first_snap": {
+            "trials": n_first,
+            "detected": len(first_lat),
+            "recall": len(first_lat) / n_first if n_first else None,
+            "latency_ms_p50": float(np.median(first_lat)) if first_lat else None,
+            "latency_ms_p95": float(np.percentile(first_lat, 95)) if first_lat else None,
+        },
         "per_part": dict(sorted(parts.items())),
         "per_trial": per_trial,
     }

@@ -7,11 +7,15 @@ events fire by the StreamingDetector's rule (``detect_events``) and are scored p
 
 The rule (``choose``): among thresholds with recall >= ``min_recall`` and false alarms
 per minute <= ``max_fa_per_min``, the lowest p95 latency (ties: fewer false alarms, then
-the higher threshold). When none qualifies: the fewest false alarms per minute, then the
-highest recall, then the lowest p95 latency, then the higher threshold (in the loop a
-false alarm halts the insertion; a late alarm costs milliseconds). ``rule_met`` says
-which case applied. Trials without any onset choose nothing (``threshold`` None: the
-checkpoint keeps its window-F1 tau as its only threshold).
+the higher threshold). When none qualifies, the false-alarm budget still holds (in the
+loop a false alarm halts the insertion; a late alarm costs milliseconds) and is spent on
+recall: among thresholds with <= ``max_fa_per_min``, the highest recall, then the lowest
+p95 latency, then the higher threshold; only when no threshold keeps the budget, the
+fewest false alarms per minute, then the highest recall. (The first fallback took the
+fewest false alarms outright: on causal SnapNet it chose 0.95 with recall 0.26 where 0.65
+kept 1.1 FA/min at recall 0.71.) ``rule_met`` says which case applied. Trials without
+any onset choose nothing (``threshold`` None: the checkpoint keeps its window-F1 tau as
+its only threshold).
 """
 
 from __future__ import annotations
@@ -91,7 +95,8 @@ def choose(
         raise ValueError("empty operating curve")
     rule = (
         f"lowest p95 latency with recall >= {min_recall:g} and <= {max_fa_per_min:g} FA/min; "
-        "else fewest FA/min, highest recall, lowest p95, higher threshold"
+        f"else highest recall, lowest p95 with <= {max_fa_per_min:g} FA/min; "
+        "else fewest FA/min, highest recall"
     )
     n_on = max((int(r["onsets"]) for r in rows if r.get("onsets") is not None), default=None)
     if all(r["recall"] is None for r in rows):  # no onset in these trials: nothing to choose
@@ -118,10 +123,11 @@ def choose(
             ),
         )
     else:
+        budget = [r for r in rows if num(r["fa_per_min"], math.inf) <= max_fa_per_min]
         best = min(
-            rows,
+            budget or rows,
             key=lambda r: (
-                num(r["fa_per_min"], math.inf),
+                0.0 if budget else num(r["fa_per_min"], math.inf),
                 -num(r["recall"], 0.0),
                 num(r["latency_p95_ms"], math.inf),
                 -r["threshold"],

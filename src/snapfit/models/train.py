@@ -60,7 +60,8 @@ def prepare(cfg: Any) -> dict[str, Any]:
     ids = split_trials(ds.trials, spec)
     sets = {}
     for k, v in ids.items():
-        cap = tcfg.max_windows if k == "train" else None
+        # resample: the whole training pool is kept and each epoch draws its own cap
+        cap = tcfg.max_windows if k == "train" and not tcfg.resample else None
         # the training seed draws the training windows only: validation and test windows
         # stay the same across seeds, so a multi-seed table compares like with like
         seed = tcfg.seed if k == "train" else 0
