@@ -38,8 +38,8 @@ class TrainConfig:
     # draw the capped negatives afresh every epoch from the whole training pool (every
     # positive and hard negative kept) instead of once: an epoch costs the same, but over
     # the run the model sees all of the pool. Epoch-trained models only; the others are
-    # thinned once. Causal SnapNet, paper FR3 data, cap 24 000 (README "Latency"): the
-    # pool holds 126 000 windows of which a fixed draw saw 19 %.
+    # thinned once. Causal SnapNet on the paper FR3 data: a pool of 126 000 windows, of
+    # which a fixed 8 000-window draw sees 6 % (README "Latency").
     resample: bool = False
     progress: bool = True
     # windows per forward pass when scoring: at 128 a batch's activations stay in the

@@ -12,6 +12,13 @@ defaults:
   - override /protocol: causal
   - override /split: random
   - _self_
+# each epoch draws its own capped negatives from the whole training pool (bench.max_windows
+# per epoch, the preset's cost): with 3 positives per onset the causal pool is ~126 000
+# windows on the paper data. SnapNet T=50, seed 0: one fixed 8 000-window draw, test AUPRC
+# 0.65 and 2.6 FA/min at its tau; drawn afresh each epoch, 0.70 and 2.0 FA/min (event
+# recall 41/54 in both; README "Latency")
+train:
+  resample: true
 hydra:
   sweeper:
     params:
