@@ -117,6 +117,8 @@ def test_accelerometer_reads_plus_g_at_rest_and_load_cell_zero(robot):
     assert np.abs(tr.data["load_shear"][rest]).max() < 0.05
     a = np.stack([tr.data[f"acc_{x}"][rest] for x in "xyz"], 1)
     np.testing.assert_allclose(np.linalg.norm(a, axis=1), 9.81, atol=0.05)
+    # REP 145: specific force, +g on the up-pointing z axis at rest (ROS sensor_msgs/Imu)
+    np.testing.assert_allclose(a[:, 2], 9.81, atol=0.1)
 
 
 def test_accelerometer_saturates_at_8g():

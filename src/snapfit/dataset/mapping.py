@@ -272,6 +272,32 @@ def _event(raw: dict[str, Any] | None, default_source: str) -> EventSpec | None:
     )
 
 
+_CONVENTION_KEYS = ("frame", "axis", "semantics")
+
+
+def _channel_info(raw: dict[str, Any]) -> dict[str, Channel]:
+    """``channel_info``: a full entry for a channel that is not standard, or for a standard
+    one only the fields that differ (``{semantics: external}``, ``{frame: base_link}``).
+    A stream's ``effort: measured|external`` sets the semantics of its joint_effort channels."""
+    std = {c.name: c for c in standard_channels()}
+    info: dict[str, Channel] = {}
+    for sname, s in (raw.get("streams") or {}).items():
+        if "effort" in s:
+            for spec in _channel_specs(sname, s):
+                if spec.name in std and std[spec.name].modality == "joint_effort":
+                    info[spec.name] = replace(std[spec.name], semantics=str(s["effort"]))
+    for ch, c in (raw.get("channel_info") or {}).items():
+        base = info.get(ch) or std.get(ch)
+        if base is not None:
+            info[ch] = replace(base, **{k: str(v) for k, v in c.items()})
+        else:
+            extra = {k: str(c[k]) for k in _CONVENTION_KEYS if k in c}
+            info[ch] = Channel(
+                ch, c["modality"], c["unit"], c["sensor"], c["mounting"], True, **extra
+            )
+    return info
+
+
 def parse_mapping(raw: dict[str, Any], name: str) -> Mapping:
     try:
         streams = []
@@ -288,9 +314,7 @@ def parse_mapping(raw: dict[str, Any], name: str) -> Mapping:
                     channels=_channel_specs(sname, s),
                 )
             )
-        info = {}
-        for ch, c in (raw.get("channel_info") or {}).items():
-            info[ch] = Channel(ch, c["modality"], c["unit"], c["sensor"], c["mounting"], True)
+        info = _channel_info(raw)
         m = Mapping(
             name=name,
             robot=str(raw.get("robot", "unknown")),

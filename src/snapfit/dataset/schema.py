@@ -48,6 +48,10 @@ META_FIELDS = (
 OUTCOMES = ("success", "jam", "fracture", "premature_halt", "no_engagement")
 ANNOTATION_SOURCES = ("sim", "manual", "detector", "proposed", "ingest")
 SPLITS = ("train", "val", "test")
+#: joint effort: ``measured`` is the joint torque sensor's reading (gravity, inertia and
+#: contact all included, as franka_ros2's ``effort``); ``external`` is the estimate of
+#: the external torque only (gravity and dynamics removed, as ``tau_ext_hat_filtered``)
+EFFORT_SEMANTICS = ("measured", "external")
 
 
 @dataclass(frozen=True)
@@ -65,38 +69,77 @@ class Channel:
     sensor: str
     mounting: str
     nullable: bool = False
+    # conventions (DESIGN.md, "Conventions"): REP 103 frames and axis directions,
+    # REP 145 specific force for accelerometers, and what a joint effort includes
+    frame: str = ""  # the frame the value is expressed in
+    axis: str = ""  # the axis and its positive direction in that frame
+    semantics: str = ""  # what the quantity is (effort: measured | external; acc: specific_force)
 
     def __post_init__(self) -> None:
         if self.modality not in MODALITIES:
             raise ValueError(f"channel {self.name!r}: unknown modality {self.modality!r}")
         if self.name in KEY_COLUMNS:
             raise ValueError(f"channel name {self.name!r} is reserved")
+        if self.modality == "joint_effort" and self.semantics not in EFFORT_SEMANTICS:
+            raise ValueError(
+                f"channel {self.name!r}: effort semantics must be one of {EFFORT_SEMANTICS}, "
+                f"got {self.semantics!r}"
+            )
 
 
 def standard_channels(n_joints: int = 7, n_tactile: int = 2) -> list[Channel]:
     """The paper's sensor suite (Franka joint states, Futek load cell, ADXL355,
-    two contact microphones, FSR pads). Joints beyond a robot's DoF are null."""
+    two contact microphones, FSR pads). Joints beyond a robot's DoF are null.
+
+    Frames and axes follow REP 103 (right-handed, x forward, y left, z up; joint values
+    about the URDF joint axis); the accelerometer reads specific force (REP 145: +9.81
+    m/s^2 on the axis pointing up at rest); the synthetic joint effort is the
+    ``measured`` torque (it includes the gravity torque the arm holds).
+    """
     ch: list[Channel] = []
-    for kind, modality, unit, sensor in (
-        ("pos", "joint_position", "rad", "joint_encoder"),
-        ("vel", "joint_velocity", "rad/s", "joint_encoder"),
-        ("effort", "joint_effort", "N*m", "joint_torque_sensor"),
+    for kind, modality, unit, sensor, sem in (
+        ("pos", "joint_position", "rad", "joint_encoder", "angle"),
+        ("vel", "joint_velocity", "rad/s", "joint_encoder", "rate"),
+        ("effort", "joint_effort", "N*m", "joint_torque_sensor", "measured"),
     ):
         ch += [
-            Channel(f"joint_{kind}_{j}", modality, unit, sensor, f"joint_{j}", nullable=j >= 6)
+            Channel(
+                f"joint_{kind}_{j}", modality, unit, sensor, f"joint_{j}", nullable=j >= 6,
+                frame=f"joint_{j}", axis="+ about the URDF joint axis (right-handed)",
+                semantics=sem,
+            )
             for j in range(n_joints)
         ]
     ch += [
-        Channel("load_axial", "load_axial", "N", "futek_llb300", "hand_part_axial"),
-        Channel("load_shear", "load_shear", "N", "futek_llb300", "hand_part_shear"),
+        Channel(
+            "load_axial", "load_axial", "N", "futek_llb300", "hand_part_axial",
+            frame="load_cell", axis="+ compression along the insertion axis (tool z)",
+            semantics="force",
+        ),
+        Channel(
+            "load_shear", "load_shear", "N", "futek_llb300", "hand_part_shear",
+            frame="load_cell", axis="+x of the cell (lateral, REP 103 x forward)",
+            semantics="force",
+        ),
     ]
-    ch += [Channel(f"acc_{a}", "accelerometer", "m/s^2", "adxl355", "gripper_body") for a in "xyz"]
     ch += [
-        Channel("mic_interface", "microphone", "dB", "contact_mic", "part_interface"),
-        Channel("mic_gripper", "microphone", "dB", "contact_mic", "gripper_body"),
+        Channel(
+            f"acc_{a}", "accelerometer", "m/s^2", "adxl355", "gripper_body",
+            frame="accelerometer (REP 103: x forward, y left, z up at the start pose)",
+            axis=f"+{a}", semantics="specific_force",
+        )
+        for a in "xyz"
     ]
     ch += [
-        Channel(f"tactile_{k}", "tactile", "N", "fsr_pad", f"finger_{k}") for k in range(n_tactile)
+        Channel("mic_interface", "microphone", "dB", "contact_mic", "part_interface",
+                semantics="log_rms_envelope"),
+        Channel("mic_gripper", "microphone", "dB", "contact_mic", "gripper_body",
+                semantics="log_rms_envelope"),
+    ]
+    ch += [
+        Channel(f"tactile_{k}", "tactile", "N", "fsr_pad", f"finger_{k}", frame=f"finger_{k}",
+                axis="+ pressing into the pad", semantics="normal_force")
+        for k in range(n_tactile)
     ]
     return ch
 
@@ -151,8 +194,8 @@ class TrialMeta:
     robot: str
     part: str
     role: str = "insert"
-    speed_mm_s: float = 0.0
-    misalignment_mm: float = 0.0
+    speed_mm_s: float | None = 0.0  # None: unknown (stored as null)
+    misalignment_mm: float | None = 0.0
     outcome: str = "success"
     snap_times: list[float] = field(default_factory=list)
     annotation_source: str = "sim"
@@ -186,7 +229,8 @@ class TrialMeta:
         for k in ("trial_id", "seed"):
             kw[k] = int(kw[k])
         for k in ("speed_mm_s", "misalignment_mm"):
-            kw[k] = float(kw[k])
+            v = kw.get(k)
+            kw[k] = None if v is None or v != v else float(v)  # null (NaN in pandas): unknown
         snaps = row.get("snap_times")
         kw["snap_times"] = [] if snaps is None else [float(x) for x in snaps]
         kw["extra"] = json.loads(row.get("extra") or "{}")
@@ -214,4 +258,12 @@ def channel_table(channels: list[Channel]) -> list[dict[str, Any]]:
 
 
 def channels_from_table(rows: list[dict[str, Any]]) -> list[Channel]:
-    return [Channel(**r) for r in rows]
+    """Channels from info.json; tables written before the conventions had no frame/axis/
+    semantics: an effort channel of those is the synthetic (``measured``) kind."""
+    out = []
+    for r in rows:
+        r = dict(r)
+        if r.get("modality") == "joint_effort" and not r.get("semantics"):
+            r["semantics"] = "measured"
+        out.append(Channel(**r))
+    return out

@@ -16,6 +16,14 @@ from snapfit.sim.collect import GRIP, TIP, TOOL_F, RawLog, TrialSpec
 from snapfit.sim.robots import sensor_layout
 from snapfit.sim.world import World
 
+#: The accelerometer chip's axes in the tool (site) frame. The tool frame's z is the insertion
+#: axis and points down at the part, so MuJoCo's accelerometer, which reads specific force in
+#: the site frame, gives -9.81 on z at rest. The chip is mounted turned 180 deg about tool x
+#: (x along tool x, y = -tool y, z = -tool z, still right-handed): at the start pose its z
+#: points up and it reads +9.81 m/s^2 on z at rest, as a ROS sensor_msgs/Imu does (REP 145,
+#: specific force; REP 103, z up). A diagonal of +-1: a rotation, so norms are unchanged.
+ACC_MOUNT = np.array([1.0, -1.0, -1.0])
+
 
 def _make(cls, cfg: dict[str, Any]):
     """A sensor model from its config block; keys that are not its fields (the ranges of
@@ -89,7 +97,7 @@ def sensorize(log: RawLog, w: World, spec: TrialSpec, sensor_cfg: dict[str, Any]
     data["load_shear"] = lc.process(shear, rng, aa)
     acc = _make(S.Accelerometer, sensor_cfg["accelerometer"])
     acc_rot = S.small_rotation(rng, _draw(nu, "acc_tilt_rad", 0.0))
-    a = acc.process(acc_true @ acc_rot.T, rng, aa)
+    a = acc.process((acc_true * ACC_MOUNT) @ acc_rot.T, rng, aa)
     for i, ax in enumerate("xyz"):
         data[f"acc_{ax}"] = a[:, i]
     data.update(_microphones(log, w, spec, sensor_cfg, rng, qd))
