@@ -95,7 +95,7 @@ def test_missing_mapped_topic(tmp_path: Path) -> None:
     bad = small_mcap(tmp_path / "no_imu.mcap", imu=False)
     out = tmp_path / "out"
     msg = one_line_error(snapfit("ingest", f"mcap={bad}", f"out={out}"))
-    assert "mapped topic '/imu/data' (stream 'imu') is not in the recording" in msg
+    assert "mapped topic(s) not in the recording: '/imu/data' (stream 'imu'" in msg
     assert str(bad) in msg
     assert not out.exists()
 

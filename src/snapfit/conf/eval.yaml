@@ -8,7 +8,7 @@ defaults:
 
 checkpoint: ???
 dataset: ???
-subset: test          # which part of the split to evaluate: train | val | test
+subset: test          # which part of the split to evaluate: train | val | test | all (every trial, no split)
 seed: 0               # negative subsampling of the segmented protocol
 out: null             # optional metrics JSON path
 curve: null           # path stem: latency vs false-alarm curve on `subset` -> STEM.csv + STEM.png

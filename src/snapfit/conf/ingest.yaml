@@ -4,13 +4,20 @@ defaults:
   - mapping: paper_fr3   # conf/mapping/<name>.yaml, a hydra group: mapping.streams.imu.topic=/x works
 
 # exactly one input: a file, a directory, a glob, or a list [a,b]
-mcap: null
+bag: null                # ROS 1 .bag, rosbag2 (.db3 / .mcap / bag directory) or MCAP; a folder of them
+mcap: null               # the same as bag= (its name before ROS 1 / rosbag2 support)
 csv: null
 parquet: null
 out: ???                 # dataset directory (created, or appended to)
+dry_run: false           # true: check topics, read and plan every trial, print the plan, write nothing
+
+manifest: null           # CSV/YAML, one row per recording: file,part,outcome,speed_mm_s,robot,role,split,...
+split_seed: 0            # seed of the per-part train/val/test draw for trials the manifest gives no split
 
 mapping_file: null       # a mapping YAML of your own instead of the group (same format)
-labels: null             # sidecar label file (CSV/JSON: trial, onset_s, source); overrides topic labels
+labels: null             # label file (CSV/JSON: trial or file, onset_s, source[, outcome]); overrides topic labels
+label_time: recording    # onset_s counts from: recording (its first message) | absolute (ROS time, s)
+                         #   | trial (the cropped trial start: moves when a stream starts late)
 clock_offsets: null      # {stream: seconds its clock runs ahead}, overrides the mapping's clock_offset_s
 
 split:
@@ -39,4 +46,6 @@ meta:
   part: null             # null: the mapping's part
   role: insert
   outcome_without_snap: no_engagement   # outcome of a trial without a snap label
+  speed_mm_s: null       # null: unknown (stored as null, not 0)
+  misalignment_mm: null
 first_trial_id: null     # null: 0 for a new dataset, next free id when appending

@@ -33,7 +33,9 @@ TRIAL_META = "snapfit_trial"  # MCAP metadata record written per exported trial
 
 
 def is_recording(p: Path) -> bool:
-    return (p.is_file() and p.suffix in SUFFIXES) or (p.is_dir() and (p / "metadata.yaml").is_file())
+    return (p.is_file() and p.suffix in SUFFIXES) or (
+        p.is_dir() and (p / "metadata.yaml").is_file()
+    )
 
 
 def recording_paths(value: Any) -> list[Path]:
@@ -310,10 +312,8 @@ def read_recording(path: str | Path, mapping: Mapping, inv: Inventory | None = N
     for topic, log_ns, msg in messages:
         kind, spec = by_topic[topic]
         first_log = log_ns if first_log is None else min(first_log, log_ns)
-        if kind == "stream" and spec.stamp == "header":
-            stamp = _stamp_ns(msg)
-        else:  # Bool and Float32MultiArray carry no header
-            stamp = log_ns
+        # Bool and Float32MultiArray carry no header: they are timed by log time
+        stamp = _stamp_ns(msg) if kind == "stream" and spec.stamp == "header" else log_ns
         rows[topic].append(fns[topic](msg))
         times[topic].append(stamp)
         first_msg.setdefault(topic, msg)

@@ -2,7 +2,9 @@
 
 A label file is CSV (``trial,onset_s,source[,outcome]``, one row per onset)
 or JSON (a list of such objects, or ``{"labels": [...]}``). A row with an
-empty ``onset_s`` says explicitly that the trial has no snap.
+empty ``onset_s`` says explicitly that the trial has no snap. For ingest, rows
+may be keyed by recording instead (``file,onset_s,source[,outcome]``: one labels
+file for a folder of recordings); ingest's ``label_time`` states the time base.
 
 ``apply`` never replaces labels silently: a trial whose stored onsets differ
 from the file's is refused unless ``force=true``, and the replaced onsets and
@@ -40,9 +42,10 @@ class LabelSet:
     """Onsets per trial from one label file."""
 
     path: Path
-    by_trial: dict[int, list[float]] = field(default_factory=dict)
-    sources: dict[int, str] = field(default_factory=dict)
-    outcomes: dict[int, str] = field(default_factory=dict)
+    by_trial: dict[Any, list[float]] = field(default_factory=dict)  # trial id or file name
+    sources: dict[Any, str] = field(default_factory=dict)
+    outcomes: dict[Any, str] = field(default_factory=dict)
+    key: str = "trial"  # trial | file
 
     @property
     def trials(self) -> list[int]:
@@ -80,16 +83,20 @@ def _missing(v: Any) -> bool:
 
 def read_label_file(path: Path, default_source: str = "manual") -> LabelSet:
     path = Path(path)
-    out = LabelSet(path)
-    for i, r in enumerate(_rows(path), start=1):
+    rows = _rows(path)
+    key = "file" if rows and "file" in rows[0] and "trial" not in rows[0] else "trial"
+    out = LabelSet(path, key=key)
+    for i, r in enumerate(rows, start=1):
         where = f"row {i}"
-        if "trial" not in r or _missing(r["trial"]):
-            raise SnapfitError(f"{where}: no trial id (columns: trial, onset_s, source)", path)
+        if key not in r or _missing(r[key]):
+            raise SnapfitError(
+                f"{where}: no {key} (columns: trial or file, onset_s, source[, outcome])", path
+            )
         try:
-            tid = int(r["trial"])
+            tid = int(r["trial"]) if key == "trial" else str(r["file"]).strip()
             onset = None if _missing(r.get("onset_s")) else float(r["onset_s"])
         except (TypeError, ValueError):
-            raise SnapfitError(f"{where}: trial/onset_s are not numbers", path) from None
+            raise SnapfitError(f"{where}: {key}/onset_s are not numbers", path) from None
         source = default_source if _missing(r.get("source")) else str(r["source"]).strip()
         if source not in ANNOTATION_SOURCES:
             raise SnapfitError(f"{where}: unknown source {source!r} ({ANNOTATION_SOURCES})", path)
@@ -97,7 +104,7 @@ def read_label_file(path: Path, default_source: str = "manual") -> LabelSet:
             raise SnapfitError(f"{where}: onset_s must be a time >= 0 s, got {onset}", path)
         if tid in out.sources and out.sources[tid] != source:
             raise SnapfitError(
-                f"{where}: trial {tid} has rows with sources {out.sources[tid]!r} and {source!r}",
+                f"{where}: {key} {tid} has rows with sources {out.sources[tid]!r} and {source!r}",
                 path,
             )
         out.sources[tid] = source
@@ -105,6 +112,8 @@ def read_label_file(path: Path, default_source: str = "manual") -> LabelSet:
         if onset is not None:
             onsets.append(onset)
         if not _missing(r.get("outcome")):
+            if tid in out.outcomes and out.outcomes[tid] != r["outcome"]:
+                raise SnapfitError(f"{where}: {key} {tid} has rows with two outcomes", path)
             if r["outcome"] not in OUTCOMES:
                 raise SnapfitError(f"{where}: unknown outcome {r['outcome']!r}", path)
             out.outcomes[tid] = str(r["outcome"])
@@ -234,6 +243,11 @@ def apply_labels(path: str | Path, labels: LabelSet, force: bool = False) -> dic
     """Merge ``labels`` into the dataset at ``path``; returns a summary of what changed."""
     if not (Path(path) / "meta" / "info.json").is_file():
         raise SnapfitError("not a snapfit dataset (no meta/info.json)", path)
+    if labels.key != "trial":
+        raise SnapfitError(
+            "label apply needs rows keyed by trial id (a file-keyed labels file is for ingest)",
+            labels.path,
+        )
     writer = DatasetWriter(path)  # validates the dataset and loads its metadata
     rows = writer.existing_trials.to_pylist()
     ids = {r["trial_id"] for r in rows}

@@ -80,9 +80,13 @@ def _joint_stream(inv: Inventory, topic: str) -> dict[str, Any]:
         "topic": topic,
         "type": "sensor_msgs/msg/JointState",
         "stamp": "header",
-        "effort": "measured  # or external: what the driver's effort field holds",
+        "effort": "measured",  # or external: what the driver's effort field holds
         "joint_names": names or ["<joint names>"],
-        "joint_fields": {"position": "joint_pos", "velocity": "joint_vel", "effort": "joint_effort"},
+        "joint_fields": {
+            "position": "joint_pos",
+            "velocity": "joint_vel",
+            "effort": "joint_effort",
+        },
     }
 
 
@@ -181,7 +185,7 @@ def check(mapping: Mapping, inventories: list[Inventory]) -> Plan:
                 what.append(f"mapped topic(s) not in the recording: {'; '.join(missing)}")
             if wrong:
                 what.append(f"wrong type: {'; '.join(wrong)}")
-            problems.append(f"{inv.path.name}: {', '.join(what)}; it has {inv.describe()}")
+            problems.append(f"{inv.path}: {', '.join(what)}; it has {inv.describe()}")
     if not problems:
         return plan
     overrides, proposal = suggest(mapping, worst)

@@ -104,7 +104,8 @@ def modalities(ds, out: Path, trial_id: int) -> Path:
         ax.legend(fontsize=5, loc="upper left", ncol=4)
     np.atleast_1d(axes)[-1].set_xlabel("t [s]")
     fig.suptitle(
-        f"trial {trial_id}: {meta.robot} {meta.part} {meta.speed_mm_s:.0f} mm/s, {meta.outcome}",
+        f"trial {trial_id}: {meta.robot} {meta.part} "
+        f"{'? ' if meta.speed_mm_s is None else f'{meta.speed_mm_s:.0f} '}mm/s, {meta.outcome}",
         fontsize=10,
     )
     fig.tight_layout()

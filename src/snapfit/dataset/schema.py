@@ -104,41 +104,82 @@ def standard_channels(n_joints: int = 7, n_tactile: int = 2) -> list[Channel]:
     ):
         ch += [
             Channel(
-                f"joint_{kind}_{j}", modality, unit, sensor, f"joint_{j}", nullable=j >= 6,
-                frame=f"joint_{j}", axis="+ about the URDF joint axis (right-handed)",
+                f"joint_{kind}_{j}",
+                modality,
+                unit,
+                sensor,
+                f"joint_{j}",
+                nullable=j >= 6,
+                frame=f"joint_{j}",
+                axis="+ about the URDF joint axis (right-handed)",
                 semantics=sem,
             )
             for j in range(n_joints)
         ]
     ch += [
         Channel(
-            "load_axial", "load_axial", "N", "futek_llb300", "hand_part_axial",
-            frame="load_cell", axis="+ compression along the insertion axis (tool z)",
+            "load_axial",
+            "load_axial",
+            "N",
+            "futek_llb300",
+            "hand_part_axial",
+            frame="load_cell",
+            axis="+ compression along the insertion axis (tool z)",
             semantics="force",
         ),
         Channel(
-            "load_shear", "load_shear", "N", "futek_llb300", "hand_part_shear",
-            frame="load_cell", axis="+x of the cell (lateral, REP 103 x forward)",
+            "load_shear",
+            "load_shear",
+            "N",
+            "futek_llb300",
+            "hand_part_shear",
+            frame="load_cell",
+            axis="+x of the cell (lateral, REP 103 x forward)",
             semantics="force",
         ),
     ]
     ch += [
         Channel(
-            f"acc_{a}", "accelerometer", "m/s^2", "adxl355", "gripper_body",
+            f"acc_{a}",
+            "accelerometer",
+            "m/s^2",
+            "adxl355",
+            "gripper_body",
             frame="accelerometer (REP 103: x forward, y left, z up at the start pose)",
-            axis=f"+{a}", semantics="specific_force",
+            axis=f"+{a}",
+            semantics="specific_force",
         )
         for a in "xyz"
     ]
     ch += [
-        Channel("mic_interface", "microphone", "dB", "contact_mic", "part_interface",
-                semantics="log_rms_envelope"),
-        Channel("mic_gripper", "microphone", "dB", "contact_mic", "gripper_body",
-                semantics="log_rms_envelope"),
+        Channel(
+            "mic_interface",
+            "microphone",
+            "dB",
+            "contact_mic",
+            "part_interface",
+            semantics="log_rms_envelope",
+        ),
+        Channel(
+            "mic_gripper",
+            "microphone",
+            "dB",
+            "contact_mic",
+            "gripper_body",
+            semantics="log_rms_envelope",
+        ),
     ]
     ch += [
-        Channel(f"tactile_{k}", "tactile", "N", "fsr_pad", f"finger_{k}", frame=f"finger_{k}",
-                axis="+ pressing into the pad", semantics="normal_force")
+        Channel(
+            f"tactile_{k}",
+            "tactile",
+            "N",
+            "fsr_pad",
+            f"finger_{k}",
+            frame=f"finger_{k}",
+            axis="+ pressing into the pad",
+            semantics="normal_force",
+        )
         for k in range(n_tactile)
     ]
     return ch

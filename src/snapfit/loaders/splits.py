@@ -31,8 +31,16 @@ def _per_part_permutation(trials: pd.DataFrame, seed: int) -> list[np.ndarray]:
 
 
 def _carve_val(trials: pd.DataFrame, ids: np.ndarray, frac: float, seed: int) -> np.ndarray:
+    """A stratified ``frac`` of ``ids``; at least one trial overall when rounding per part
+    leaves none (small data), taken from the part with the most trials left (it keeps one)."""
     sub = trials[trials["trial_id"].isin(ids)]
-    val = [p[: int(round(frac * len(p)))] for p in _per_part_permutation(sub, seed + 1)]
+    perms = _per_part_permutation(sub, seed + 1)
+    sizes = [int(round(frac * len(p))) for p in perms]
+    if sum(sizes) == 0:
+        spare = [k for k, p in enumerate(perms) if len(p) >= 2]
+        if spare:
+            sizes[max(spare, key=lambda k: (len(perms[k]), -k))] = 1
+    val = [p[:n] for p, n in zip(perms, sizes, strict=True)]
     return np.concatenate(val) if val else np.empty(0, np.int64)
 
 
@@ -80,5 +88,26 @@ def split_trials(trials: pd.DataFrame, spec: SplitSpec) -> dict[str, np.ndarray]
     out = {k: np.sort(v.astype(np.int64)) for k, v in out.items()}
     for k, v in out.items():
         if len(v) == 0:
-            raise SnapfitError(f"split {spec.name!r} leaves the {k} set empty")
+            raise SnapfitError(
+                f"split {spec.name!r} leaves the {k} set empty ({len(trials)} trial(s); "
+                "snapfit eval can use subset=all, which needs no split)"
+            )
+    for line in split_notes(trials, out):
+        if line not in _SAID:  # once per process: train and eval call this per run
+            _SAID.add(line)
+            print(f"note: split {spec.name!r}: {line}")
     return out
+
+
+_SAID: set[str] = set()
+
+
+def split_notes(trials: pd.DataFrame, out: dict[str, np.ndarray]) -> list[str]:
+    """One line naming the parts without a trial in some split (small data), else none."""
+    from snapfit.dataset.store import split_notes as notes
+
+    where = {int(t): k for k, v in out.items() for t in v}
+    ids = trials["trial_id"].astype(int).tolist()
+    keep = [i for i, t in enumerate(ids) if t in where]
+    parts = [str(trials["part"].iloc[i]) for i in keep]
+    return notes(parts, [where[ids[i]] for i in keep])

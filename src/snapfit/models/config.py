@@ -82,7 +82,7 @@ class EventCfg:
             raise SnapfitError(f"event.min_recall must be in [0, 1], got {self.min_recall}")
 
 
-SUBSETS = ("train", "val", "test")
+SUBSETS = ("train", "val", "test", "all")  # all: every trial, no split needed
 
 
 @dataclass
@@ -91,7 +91,7 @@ class EvalConf:
 
     checkpoint: str = MISSING
     dataset: str = MISSING
-    subset: str = "test"  # which part of the split to evaluate: train | val | test
+    subset: str = "test"  # which part of the split to evaluate: train | val | test | all
     seed: int = 0  # negative subsampling of the segmented protocol
     out: str | None = None  # optional metrics JSON path
     curve: str | None = None  # path stem: the latency vs false-alarm curve as STEM.csv + .png

@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from typing import Any
 
+from snapfit.dataset.schema import SAMPLE_RATE_HZ
 from snapfit.errors import SnapfitError
 from snapfit.loaders.windows import WindowSet, onset_rows
 from snapfit.models.base import Detector
@@ -76,14 +77,27 @@ def main(cfg: Any) -> dict[str, Any]:
     ds = open_dataset(str(cfg.dataset))
     missing = [c for c in det.channels if c not in ds.channel_names]
     if missing:
-        raise SnapfitError(f"dataset lacks the model's channels {missing}", ds.path)
+        raise SnapfitError(
+            f"dataset lacks {len(missing)} of the checkpoint's {len(det.channels)} channels "
+            f"{missing} (it has {ds.channel_names}); map them at ingest or train on its channels",
+            ds.path,
+        )
+    want_hz = float(det.meta.get("sample_rate_hz", SAMPLE_RATE_HZ))
+    if float(ds.sample_rate_hz) != want_hz:
+        raise SnapfitError(
+            f"dataset is sampled at {ds.sample_rate_hz} Hz, the checkpoint expects {want_hz} Hz",
+            ds.path,
+        )
     node = cfg.get("protocol")
     proto_d = OmegaConf.to_container(node, resolve=True) if node is not None else None
     proto_d = dict(proto_d or det.meta.get("protocol") or {})
     proto_d["window"] = det.window
     proto = Protocol.from_config(proto_d)
     spec = SplitSpec.from_config(OmegaConf.to_container(cfg.split, resolve=True))
-    ids = split_trials(ds.trials, spec)[str(cfg.subset)]
+    if str(cfg.subset) == "all":  # every trial: a foreign dataset needs no split
+        ids = ds.trials["trial_id"].to_numpy()
+    else:
+        ids = split_trials(ds.trials, spec)[str(cfg.subset)]
     test = build_windows(ds, ds.trials.loc[ids], det.channels, proto, int(cfg.seed))
     event = OmegaConf.to_container(cfg.event, resolve=True)
     result = evaluate(det, test, event, ds.sample_rate_hz)
@@ -101,7 +115,12 @@ def main(cfg: Any) -> dict[str, Any]:
     result["config"] = OmegaConf.to_container(cfg, resolve=True)
     result["model"] = {"name": det.name, "hparams": det.hparams, "channels": det.channels}
     result = strict_json(result)
-    print(f"{det.name} on {cfg.dataset} ({cfg.subset}): {summary_line(result)}")
+    print(f"{det.name} on {cfg.dataset} ({cfg.subset}, {len(ids)} trials): {summary_line(result)}")
+    for part, m in (result["event"].get("per_part") or {}).items():
+        print(
+            f"  {part}: "
+            + ", ".join(f"{k} {v}" for k, v in m.items() if not isinstance(v, dict | list))
+        )
     if cfg.get("out"):
         out = Path(str(cfg.out))
         out.parent.mkdir(parents=True, exist_ok=True)

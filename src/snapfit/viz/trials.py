@@ -164,8 +164,11 @@ def metadata_markdown(meta: TrialMeta, row: dict[str, Any], dataset: Dataset) ->
         ("outcome", meta.outcome),
         ("snap onsets [s]", snaps),
         ("annotation source", meta.annotation_source),
-        ("speed [mm/s]", f"{meta.speed_mm_s:.1f}"),
-        ("misalignment [mm]", f"{meta.misalignment_mm:.2f}"),
+        ("speed [mm/s]", "unknown" if meta.speed_mm_s is None else f"{meta.speed_mm_s:.1f}"),
+        (
+            "misalignment [mm]",
+            "unknown" if meta.misalignment_mm is None else f"{meta.misalignment_mm:.2f}",
+        ),
         ("variant", meta.variant),
         ("split", meta.split),
         ("seed", meta.seed),
