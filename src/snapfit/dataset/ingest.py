@@ -227,8 +227,8 @@ def build_trial(
         sel = (s.t >= window.start - pad) & (s.t <= window.stop + pad)
         values, rate = resample_stream(s.t[sel], s.x[sel], grid, rcfg)
         rates[s.name] = round(rate, 3)
-        if sel.any():
-            starts[s.name] = round(float(s.t[sel].min()), 6)
+        if len(s.t):
+            starts[s.name] = round(float(s.t.min()), 6)
         runs = null_runs(values, grid - window.start)
         if runs:
             gaps[s.name] = runs
@@ -290,7 +290,7 @@ def build_trial(
         "source": Path(rec.source).name,
         "start_s": round(window.start, 6),  # since the recording origin
         "start_ns": int(rec.origin_ns + round(window.start * 1e9)),  # absolute (ROS) time
-        "stream_start_s": starts,  # each stream's first sample, since the recording origin
+        "stream_start_s": starts,  # each stream's first sample in the recording, since its origin
         "native_rate_hz": rates,
         "gaps_s": gaps,
         "null_samples": nulls,
@@ -396,7 +396,8 @@ def _read_bags(
         match(read_manifest(Path(cfg.manifest)), paths, Path(cfg.manifest)) if cfg.manifest else {}
     )
     inventories = [inventory(p) for p in paths]
-    plan = check(mapping, inventories)  # every problem of every file, in one message
+    # every problem of every file, in one message
+    plan = check(mapping, inventories, labels_given=labels is not None)
     trials: list[Trial] = []
     sources: list[dict[str, Any]] = []
     by_file: dict[Path, list[Trial]] = {}

@@ -106,6 +106,12 @@ def suggest(mapping: Mapping, inv: Inventory) -> tuple[dict[str, str], dict[str,
             taken.add(topic)
             overrides[s.name] = topic
         streams[s.name] = _stream_yaml(s, topic)
+        named = {c.expr.name for c in s.channels if c.expr.kind == "named"}
+        if named and short_name(s.type) == "sensor_msgs/JointState":
+            msg = first_message(inv.path, topic)
+            found = {str(n) for n in getattr(msg, "name", [])} if msg is not None else set()
+            if found and not named & found:  # another robot's joint names: take the recording's
+                streams[s.name] = _joint_stream(inv, topic)
     # types the mapping does not cover: the usual stream for that type
     for t in inv.topics.values():
         if t.topic in taken:
@@ -122,7 +128,7 @@ def suggest(mapping: Mapping, inv: Inventory) -> tuple[dict[str, str], dict[str,
             if name not in streams:
                 streams[name] = {"topic": t.topic, "type": full_name(t.type), **d}
                 taken.add(t.topic)
-    out: dict[str, Any] = {"name": f"{mapping.name}-suggested", "robot": mapping.robot}
+    out: dict[str, Any] = {"name": f"suggested from {inv.path.name}", "robot": mapping.robot}
     out["streams"] = streams
     for key, ev in (("labels", mapping.labels), ("trials", mapping.trials)):
         if ev is None:
@@ -143,9 +149,13 @@ def suggest(mapping: Mapping, inv: Inventory) -> tuple[dict[str, str], dict[str,
     return overrides, out
 
 
-def check(mapping: Mapping, inventories: list[Inventory]) -> Plan:
-    """Compare every recording with the mapping; raise one error listing every problem."""
+def check(mapping: Mapping, inventories: list[Inventory], labels_given: bool = False) -> Plan:
+    """Compare every recording with the mapping; raise one error listing every problem.
+
+    What is not an error (an optional stream or the label topic absent, topics nobody
+    maps) becomes a note, one line per kind of note naming the recordings."""
     plan = Plan(inventories)
+    notes: dict[str, list[str]] = {}
     problems: list[str] = []
     worst: Inventory | None = None
     for inv in inventories:
@@ -154,10 +164,11 @@ def check(mapping: Mapping, inventories: list[Inventory]) -> Plan:
             info = inv.topics.get(s.topic)
             if info is None:
                 if s.optional:
-                    plan.notes.append(
-                        f"{inv.path.name}: optional stream {s.name!r} (topic {s.topic!r}) is not "
-                        "in the recording; its channels are null"
+                    note = (
+                        f"optional stream {s.name!r} (topic {s.topic!r}) is not in the "
+                        "recording; its channels are null"
                     )
+                    notes.setdefault(note, []).append(inv.path.name)
                 else:
                     missing.append(f"{s.topic!r} (stream {s.name!r}, {s.type or '?'})")
             elif s.type and short_name(info.type) != short_name(s.type):
@@ -165,19 +176,20 @@ def check(mapping: Mapping, inventories: list[Inventory]) -> Plan:
                     f"topic {s.topic!r} carries {info.type!r}, stream {s.name!r} expects "
                     f"{full_name(s.type)}"
                 )
-        for key, ev in (("labels", mapping.labels), ("trials", mapping.trials)):
-            if ev is not None and ev.topic not in inv.topics and key == "labels":
-                plan.notes.append(
-                    f"{inv.path.name}: snap label topic {ev.topic!r} is not in the recording "
-                    "(labels come from labels=FILE, or the trial has none)"
-                )
+        ev = mapping.labels
+        if ev is not None and ev.topic not in inv.topics and not labels_given:
+            note = (
+                f"snap label topic {ev.topic!r} is not in the recording and no labels=FILE "
+                "is given: its trials have no snap labels"
+            )
+            notes.setdefault(note, []).append(inv.path.name)
         unmapped = sorted(
             set(inv.topics)
             - {s.topic for s in mapping.streams}
             - {e.topic for e in (mapping.labels, mapping.trials) if e is not None}
         )
         if unmapped and len(unmapped) < len(inv.topics):
-            plan.notes.append(f"{inv.path.name}: topics not mapped (ignored): {unmapped}")
+            notes.setdefault(f"topics not mapped (ignored): {unmapped}", []).append(inv.path.name)
         if missing or wrong:
             worst = worst or inv
             what = []
@@ -186,6 +198,9 @@ def check(mapping: Mapping, inventories: list[Inventory]) -> Plan:
             if wrong:
                 what.append(f"wrong type: {'; '.join(wrong)}")
             problems.append(f"{inv.path}: {', '.join(what)}; it has {inv.describe()}")
+    for note, files in notes.items():
+        shown = ", ".join(files[:5]) + (f" and {len(files) - 5} more" if len(files) > 5 else "")
+        plan.notes.append(f"{len(files)} recording(s) ({shown}): {note}")
     if not problems:
         return plan
     overrides, proposal = suggest(mapping, worst)

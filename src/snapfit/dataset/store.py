@@ -140,19 +140,24 @@ def split_counts(n: dict[str, int], fractions, have: dict[str, int]) -> dict[str
     """[n_train, n_val, n_test] per part: each part's share rounded, then, if that leaves
     the whole dataset without a val or a test trial (small data: 4 trials a part round to
     0 and 0), one is taken from the part with the most training trials left, keeping at
-    least one training trial in every part. ``have``: val/test trials already given."""
+    least one training trial in every part where it can (and one overall).
+    ``have``: trials already given each split."""
     out = {}
     for part in sorted(n):
         k = n[part]
         n_val, n_test = int(round(fractions[1] * k)), int(round(fractions[2] * k))
         out[part] = [k - n_val - n_test, n_val, n_test]
     for col, name in ((2, "test"), (1, "val")):
-        if have.get(name, 0) + sum(v[col] for v in out.values()) == 0:
-            spare = [p for p in sorted(out) if out[p][0] >= 2]
-            if spare:
-                p = max(spare, key=lambda q: (out[q][0], q))
-                out[p][0] -= 1
-                out[p][col] += 1
+        if have.get(name, 0) + sum(v[col] for v in out.values()) > 0:
+            continue
+        # prefer a part that keeps a training trial; else any, while one trains overall
+        spare = [p for p in sorted(out) if out[p][0] >= 2]
+        if not spare and have.get("train", 0) + sum(v[0] for v in out.values()) >= 2:
+            spare = [p for p in sorted(out) if out[p][0] >= 1]
+        if spare:
+            p = max(spare, key=lambda q: (out[q][0], q))
+            out[p][0] -= 1
+            out[p][col] += 1
     return out
 
 
