@@ -147,21 +147,18 @@ def test_late_stream_does_not_move_labels(ingested: Path, folder: Path, tmp_path
     rec = folder / "recordings" / "trial_c"
     for label_time, shift in (("recording", 0.0), ("trial", start)):
         out = tmp_path / label_time
-        cfg = make_cfg(
-            "ingest",
-            f"bag={rec}",
-            f"out={out}",
-            f"labels={labels}",
-            "first_trial_id=2",
-            f"label_time={label_time}",
+        ingest(
+            make_cfg(
+                "ingest",
+                f"bag={rec}",
+                f"out={out}",
+                f"labels={labels}",
+                "first_trial_id=2",
+                f"label_time={label_time}",
+            )
         )
-        if label_time == "trial":  # 2.0037 s after the cropped start: past the trial's end
-            with pytest.raises(SnapfitError, match="outside the trial"):
-                ingest(cfg)
-            continue
-        ingest(cfg)
         (got,) = open_dataset(out).meta(2).snap_times
-        assert abs(got - (snap + shift)) < 1e-6
+        assert abs(got - (snap + shift)) < 1e-6  # trial: 1 s after the transient, silently
 
 
 def test_absolute_label_time(folder: Path, tmp_path: Path) -> None:
