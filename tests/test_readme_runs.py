@@ -56,6 +56,7 @@ from test_readme import README, readme_commands, split_command
 from trialgen import channels, fixture_trials
 
 sys.path.insert(0, str(Path(__file__).parent / "ingest"))
+from bag_recording import write_lab_folder  # noqa: E402
 from ingest_recording import write_recording  # noqa: E402 - tests/ingest is not a package
 
 BIN = Path(sys.executable).parent  # the venv's console scripts (`snapfit`, `rerun`)
@@ -239,6 +240,14 @@ def make_recordings(ws: Workspace, argv: list[str]) -> list[str]:
     return argv
 
 
+def make_bag_folder(ws: Workspace, argv: list[str]) -> list[str]:
+    """The walk-through's `lab_bags/`: a ROS 1 .bag, a rosbag2 .db3 and a rosbag2 .mcap
+    written with rosbags' writers, plus the manifest and labels the README shows."""
+    if not (ws.root / "lab_bags").exists():
+        write_lab_folder(ws.root)
+    return argv
+
+
 def edit_proposals(ws: Workspace, argv: list[str]) -> list[str]:
     """The README's "edit, then:" between propose and apply, done as a user would: keep
     each proposal where the trial has no label yet, confirm the stored onset where it
@@ -352,6 +361,11 @@ def check_ingest(ws: Workspace, r: Run) -> None:
     assert len(ds) > 0
 
 
+def check_dry_run(ws: Workspace, r: Run) -> None:
+    assert "nothing written" in r.proc.stdout, r.proc.stdout
+    assert not (ws.root / r.args["out"]).exists(), f"{r.line} wrote {r.args['out']}"
+
+
 def check_label_apply(ws: Workspace, r: Run) -> None:
     ds = open_dataset(ws.root / r.args["dataset"])
     assert ds.info["provenance"]["writes"][-1]["command"] == "label apply", r.proc.stdout
@@ -418,6 +432,8 @@ SCALE: list[tuple[str, str, Rule]] = [
     ),
     ("viz", r"episode=report/closedloop", Rule(before=take_demo_episodes, check=check_out_file)),
     ("viz", "", Rule(check=check_out_file)),
+    ("ingest", r"bag=lab_bags .*dry_run=true", Rule(before=make_bag_folder, check=check_dry_run)),
+    ("ingest", r"bag=lab_bags ", Rule(before=make_bag_folder, check=check_ingest)),
     ("ingest", "", Rule(before=make_recordings, check=check_ingest)),
     ("export", "", Rule(check=check_out_file)),
     ("label propose", "", Rule(check=check_out_file)),

@@ -121,3 +121,29 @@ def write_bag(
             data = getattr(ts, ser)(build(ts, typ, value), typ)
             writer.write(conns[topic], log_ns, data)
     return path
+
+
+#: the README walk-through's folder: one recording per insertion, three formats
+LAB_MANIFEST = """file,part,outcome,speed_mm_s,robot,split,operator
+insert_01.bag,usb_c,,40,fr3,,anna
+insert_02,marker_cap,,,fr3,test,ben
+insert_03,lens_frame,,,,,
+"""
+LAB_LABELS = """file,onset_s,source,outcome
+insert_01.bag,2.0037,manual,
+insert_02,,manual,jam
+insert_03,2.0037,manual,
+"""
+
+
+def write_lab_folder(root: Path) -> Path:
+    """``root/lab_bags``: insert_01.bag (ROS 1), insert_02/ (rosbag2 sqlite3, the load cell
+    0.5 s late), insert_03/ (rosbag2 MCAP, the IMU 1 s late), manifest.csv, labels.csv."""
+    d = root / "lab_bags"
+    d.mkdir(parents=True)
+    write_bag(d / "insert_01.bag", "bag", 1_700_000_000_000_000_000, seed=1)
+    write_bag(d / "insert_02", "db3", 1_700_000_100_000_000_000, seed=2, late={"load_cell": 0.5})
+    write_bag(d / "insert_03", "mcap", 1_700_000_200_000_000_000, seed=3, late={"imu": 1.0})
+    (d / "manifest.csv").write_text(LAB_MANIFEST)
+    (d / "labels.csv").write_text(LAB_LABELS)
+    return d
