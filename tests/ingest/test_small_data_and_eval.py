@@ -14,7 +14,7 @@ from ingest_helpers import make_cfg, snapfit
 
 from snapfit.dataset import open_dataset, write_dataset
 from snapfit.dataset.ingest import ingest
-from snapfit.dataset.store import assign_splits, split_counts
+from snapfit.dataset.splits import assign_splits, split_counts
 from snapfit.loaders import SplitSpec, split_trials
 from trialgen import channels, fixture_trial
 
