@@ -72,5 +72,5 @@ def split_notes(parts: list[str], splits: list[str]) -> list[str]:
     return [
         f"{len(short)} part(s) too small for a trial in every split (train/val/test): "
         + ", ".join(short)
-        + "; val and test are guaranteed over the whole dataset, not per part"
+        + "; the dataset as a whole gets at least one val and one test trial (from 3 trials)"
     ]
