@@ -41,7 +41,7 @@ class McapOut:
     """An MCAP writer for CDR (ros2msg) and JSON channels in one file.
 
     CDR messages are serialised by rosbags (``rosmsg.serialize``) from plain dicts; the
-    bytes are those ``ros2 bag record`` stores (the tests check them against mcap_ros2).
+    mcap_ros2's own decoder reads them back (``tests/ingest/test_export_roundtrip.py``).
     """
 
     def __init__(self, stream: IO[bytes]) -> None:
