@@ -40,7 +40,7 @@ read_mcap = read_recording  # the name before ROS 1 / rosbag2 support
 class McapOut:
     """An MCAP writer for CDR (ros2msg) and JSON channels in one file.
 
-    CDR messages are serialised by rosbags (``rosmsg.serialize``) from plain dicts; the
+    CDR messages are serialised by rosbags (``rosmsg.serialize``) from plain dicts;
     mcap_ros2's own decoder reads them back (``tests/ingest/test_export_roundtrip.py``).
     """
 
