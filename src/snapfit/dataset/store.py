@@ -37,7 +37,6 @@ from snapfit.dataset.lock import LOCK_NAME, writer_lock
 from snapfit.dataset.schema import (
     FORMAT_VERSION,
     SAMPLE_RATE_HZ,
-    SPLITS,
     TRIAL_SCHEMA,
     Channel,
     Trial,
@@ -45,6 +44,7 @@ from snapfit.dataset.schema import (
     channels_from_table,
     data_schema,
 )
+from snapfit.dataset.splits import assign_splits, split_notes  # noqa: F401  (re-exported)
 from snapfit.errors import SnapfitError
 from snapfit.provenance import git_sha  # noqa: F401  (moved; re-exported for old callers)
 
@@ -136,30 +136,6 @@ def trial_table(trials: list[Trial], channels: list[Channel]) -> pa.Table:
     return pa.Table.from_arrays(arrays, schema=data_schema(channels))
 
 
-def assign_splits(trials: pa.Table, seed: int, fractions=(0.8, 0.1, 0.1)) -> list[str]:
-    """Default split column: per part, a seeded permutation cut 80/10/10.
-
-    Deterministic given the set of trials; the loaders offer the other splits.
-    """
-    parts = trials.column("part").to_pylist()
-    ids = trials.column("trial_id").to_pylist()
-    given = trials.column("split").to_pylist()
-    out = list(given)
-    for part in sorted(set(parts)):
-        idx = [i for i, p in enumerate(parts) if p == part and not given[i]]
-        idx.sort(key=lambda i: ids[i])
-        rng = np.random.default_rng([seed, sum(map(ord, part))])
-        order = rng.permutation(len(idx))
-        n = len(idx)
-        n_val = int(round(fractions[1] * n))
-        n_test = int(round(fractions[2] * n))
-        for rank, k in enumerate(order):
-            split = "test" if rank < n_test else "val" if rank < n_test + n_val else "train"
-            out[idx[k]] = split
-    assert all(s in SPLITS for s in out)
-    return out
-
-
 class DatasetWriter:
     """Create a dataset or append trials to one; nothing is visible until ``commit``.
 
@@ -183,6 +159,7 @@ class DatasetWriter:
         self.trials_per_file = trials_per_file
         self.provenance = dict(provenance or {})
         self.split_seed = split_seed
+        self.split_notes: list[str] = []  # set by commit: parts too small for every split
         self._buffer: list[Trial] = []
         self._staged: list[tuple[Path, Path]] = []  # (tmp, final)
         self._new_rows: list[dict[str, Any]] = []
@@ -347,6 +324,10 @@ class DatasetWriter:
         )
         switch_meta(self.path, meta_dir)
         (self.path / JOURNAL).unlink(missing_ok=True)
+        final = pq.read_table(meta_dir / "trials.parquet", columns=["part", "split"])
+        self.split_notes = split_notes(
+            final.column("part").to_pylist(), final.column("split").to_pylist()
+        )
         return info
 
     def discard(self) -> None:
