@@ -153,7 +153,7 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     delta = lateral + along * w.u
     kf = keyframes(w, delta)
     check_reach(w, kf)
-    w.place_arms((kf[HOLD][0], kf[INSERT][0]))
+    w.place_arms((kf[HOLD][0], kf[INSERT][0]), work=(kf[HOLD][2], kf[INSERT][2]))
     quats = [np.tile(w.quat[i], (4, 1)) for i in (HOLD, INSERT)]
     ds = BimanualDS(kf, quats, c.ds)
     ctl = c.controller
@@ -213,6 +213,7 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
         x_ref += cmd.vel / c.ds.rate_hz
         for i, arm in enumerate(w.ctl):
             arm.set_target(x_ref[i], cmd.quat[i])
+            arm.set_ref_velocity(cmd.vel[i])  # joint friction feed-forward (sim.impedance)
             # feed-forward D x_ref' in the target frame (the damper's reference velocity)
             mujoco.mju_quat2Mat(R, cmd.quat[i])
             w.data.ctrl[act0[i] : act0[i] + 3] = arm.D[:3] * (R.reshape(3, 3).T @ cmd.vel[i])

@@ -173,15 +173,17 @@ def solve_ik(
     pos: np.ndarray,
     quat: np.ndarray,
     iters: int = 500,
+    seed: np.ndarray | None = None,
 ) -> np.ndarray:
     """Joint angles putting ``<prefix>ee`` at pose (pos, quat wxyz): damped least squares
-    from ``q_ready`` with a null-space posture pull, joint limits respected."""
+    from ``seed`` (default ``q_ready``) with a null-space posture pull towards it, joint
+    limits respected."""
     data = mujoco.MjData(model)
     n = spec.n_joints
     jid = model.joint(f"{prefix}j0").id
     qa, da = int(model.jnt_qposadr[jid]), int(model.jnt_dofadr[jid])
     site = model.site(f"{prefix}ee").id
-    q_ready = np.array(spec.q_ready, float)
+    q_ready = np.array(spec.q_ready if seed is None else seed, float)
     q = q_ready.copy()
     lo = np.array([r[0] for r in spec.joint_range]) + 1e-3
     hi = np.array([r[1] for r in spec.joint_range]) - 1e-3
@@ -325,12 +327,29 @@ class BimanualWorld:
         self.contact_on = False  # the snap law is evaluated only in the insertion phase
 
     # -- set-up -------------------------------------------------------------------------
-    def place_arms(self, rest: tuple[np.ndarray, np.ndarray]) -> None:
+    def place_arms(
+        self,
+        rest: tuple[np.ndarray, np.ndarray],
+        work: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> None:
         """IK both arms to their rest poses (tool axes along the insertion line) and
-        start the impedance targets there."""
+        start the impedance targets there.
+
+        ``work``: the poses the arms must work at (the assembly). The rest IK is then seeded
+        from the work pose's solution, so each arm starts on the joint-space branch it
+        inserts in. Seeded from ``q_ready`` instead, the Heal-like arm started wrist-flipped
+        (forearm roll 2.0 rad, tool roll -2.2 rad), ran its tool roll into the -3.05 rad
+        limit on the way and inserted ~22 mrad tilted whatever k_rot was (measured)."""
         d = self.data
         for i in (HOLD, INSERT):
-            q = solve_ik(self.model, self.specs[i], PREFIX[i], np.asarray(rest[i]), self.quat[i])
+            seed = None
+            if work is not None:
+                seed = solve_ik(
+                    self.model, self.specs[i], PREFIX[i], np.asarray(work[i]), self.quat[i]
+                )
+            q = solve_ik(
+                self.model, self.specs[i], PREFIX[i], np.asarray(rest[i]), self.quat[i], seed=seed
+            )
             jid = self.model.joint(f"{PREFIX[i]}j0").id
             qa = int(self.model.jnt_qposadr[jid])
             d.qpos[qa : qa + len(q)] = q

@@ -299,6 +299,7 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
     mg = w.tool_mass * 9.81
     pusher_ctrl = w.pusher_act
     s_cmd = 0.0  # commanded travel along u [m]
+    s_prev = 0.0
     x_prev = None
     stop_k = None
     seated_k = None
@@ -329,8 +330,13 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
         if held_pos is None:
             if insert:
                 d.mocap_pos[ctl.mocap] = tip0 + u * s_cmd
+                # the reference's velocity drives the joint friction feed-forward
+                ctl.set_ref_velocity(u * ((s_cmd - s_prev) / TIMESTEP))
             else:
                 d.ctrl[pusher_ctrl] = s_cmd
+        else:
+            ctl.set_ref_velocity((0.0, 0.0, 0.0))
+        s_prev = s_cmd
         while switches and t >= switches[0][0]:
             f = switches.pop(0)[1]
             ctl.set_stiffness([K[0] * f, K[1] * f, K[2] * f, K[3], K[4], K[5]])

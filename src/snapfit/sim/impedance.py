@@ -11,8 +11,18 @@ is exactly the per-axis spring/damper, so K and D are model parameters
 the damping implicitly. Gravity is compensated by MuJoCo's ``gravcomp`` routed through the
 actuators (``actuatorgravcomp``), so the joints' ``actuatorfrcrange`` clamps the sum of
 impedance and gravity torque to the torque limits. Python only adds the Coriolis part of
-``qfrc_bias`` (``qfrc_bias - qfrc_gravcomp``) and the null-space posture torque, the latter
-refreshed every ``ns_every`` steps.
+``qfrc_bias`` (``qfrc_bias - qfrc_gravcomp``), the null-space posture torque and the joint
+friction feed-forward, the last two refreshed every ``ns_every`` steps.
+
+Joint friction feed-forward (``friction_comp``, from the robot YAML): the controller adds
+``friction_comp * (f_c tanh(qd_ref / W_S) + b qd_ref)`` with the robot's Coulomb ``f_c``
+(``frictionloss``) and viscous ``b`` (``damping``) and the joint velocity the reference
+motion asks for, ``qd_ref = J^+ [v_ref; 0]`` (``set_ref_velocity``). Why it matters: the
+Heal-like arm's tool posture for a horizontal insertion is poorly conditioned (smallest
+singular value of J ~0.09), so its 0.6-1.2 N m joint friction, uncompensated, reads as a
+Cartesian wrench ~tau/sigma: 120-160 mrad of tool tilt at k_rot = 30 and mm of lateral
+lag (measured, ``tests/sim/test_tracking.py``). A reference velocity, not the measured one,
+drives it: feed-forward cannot destabilise the loop.
 
 Use in any world::
 
@@ -32,6 +42,10 @@ import numpy as np
 
 from snapfit.sim.robots import IMP_AXES, RobotSpec
 
+# velocity scale of the Coulomb feed-forward's sign (rad/s): well below the ~1e-3 rad/s a
+# 1 mm/s tool motion turns the joints at, so a quasi-static push is still compensated (assumed)
+W_S = 2.0e-4
+
 
 class CartesianImpedance:
     """Per-axis stiffness/damping in the target frame; set at run time (VIC changes K(t))."""
@@ -50,6 +64,7 @@ class CartesianImpedance:
         posture_d: float = 0.3,
         ns_every: int = 10,
         coriolis: bool = True,
+        friction_comp: float | None = None,
     ) -> None:
         self.m, self.d, self.spec, self.prefix = model, data, spec, prefix
         self.alpha, self.rot_damping = alpha, rot_damping
@@ -70,6 +85,13 @@ class CartesianImpedance:
         self.posture_k, self.posture_d = posture_k, posture_d
         self.ns_every = max(1, int(ns_every))
         self.coriolis = coriolis
+        # fraction of the joint friction model fed forward (None: the robot YAML's value)
+        fc = spec.raw.get("friction_comp", 0.0) if friction_comp is None else friction_comp
+        self.friction_comp = float(fc)
+        self._fc = self.friction_comp * np.asarray(spec.frictionloss, float)
+        self._fb = self.friction_comp * np.asarray(spec.damping, float)
+        self._v_ref = np.zeros(6)
+        self._tau_ff = np.zeros(n)
         # preallocated work arrays (no allocation in the 1 kHz path)
         self._jacp = np.zeros((3, model.nv))
         self._jacr = np.zeros((3, model.nv))
@@ -112,6 +134,10 @@ class CartesianImpedance:
         mujoco.mju_mat2Quat(quat, self.d.site_xmat[self.site])
         return self.d.site_xpos[self.site].copy(), quat
 
+    def set_ref_velocity(self, v: Sequence[float]) -> None:
+        """World-frame linear velocity of the reference (m/s) for the friction feed-forward."""
+        self._v_ref[:3] = v
+
     def hold_current(self) -> None:
         """Target := current tool pose (zero error), e.g. at the start of a trial."""
         pos, quat = self.ee_pose()
@@ -124,8 +150,12 @@ class CartesianImpedance:
         J = np.vstack([self._jacp[:, sl], self._jacr[:, sl]])
         tau0 = self.posture_k * (self.q_post - d.qpos[self.qadr]) - self.posture_d * d.qvel[sl]
         # N^T tau0 = tau0 - J^T (J J^T + eps)^-1 J tau0 (damped, robust near singularities)
-        y = np.linalg.solve(J @ J.T + 1e-4 * np.eye(6), J @ tau0)
+        JJ = J @ J.T + 1e-4 * np.eye(6)
+        y = np.linalg.solve(JJ, J @ tau0)
         self._tau_ns[:] = tau0 - J.T @ y
+        if self.friction_comp:
+            qd_ref = J.T @ np.linalg.solve(JJ, self._v_ref)
+            self._tau_ff[:] = self._fc * np.tanh(qd_ref / W_S) + self._fb * qd_ref
 
     def apply(self) -> None:
         """Call between ``mj_step1`` and ``mj_step2``: writes this arm's qfrc_applied."""
@@ -138,6 +168,8 @@ class CartesianImpedance:
             d.qfrc_applied[sl] += self._tau_ns
         else:
             d.qfrc_applied[sl] = self._tau_ns
+        if self.friction_comp:
+            d.qfrc_applied[sl] += self._tau_ff
 
     def step(self) -> None:
         mujoco.mj_step1(self.m, self.d)

@@ -17,7 +17,12 @@ class Layout:
     """Work cell (m, world); assumed bench layout, arms facing each other."""
 
     base_hold: list[float] = _xyz(0.0, 0.0, 0.0)
-    base_insert: list[float] = _xyz(1.1, 0.0, 0.0)
+    # The Heal-like arm stands on a 0.30 m pedestal (assumed, a common bench riser): on the
+    # floor its wrist pitch at the assembly is -0.42 rad, near its spherical wrist's
+    # singularity (0), the smallest singular value of J is 0.088, and any ~0.1 N m of
+    # residual joint torque reads as ~20-30 mrad of tool tilt whatever k_rot is; raised,
+    # the wrist pitch is -1.25 rad and sigma_min 0.21 (measured, tests/sim/test_tracking.py)
+    base_insert: list[float] = _xyz(1.1, 0.0, 0.3)
     # arm 1's tool tip while it holds the mate (p1^(3) = p1^(4)); at z = 0.40 the FR3 cannot
     # point its tool at arm 2 (IK fails)
     assembly: list[float] = _xyz(0.52, 0.0, 0.50)

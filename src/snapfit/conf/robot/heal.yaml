@@ -26,6 +26,11 @@ torque_limit: [150, 150, 150, 80, 80, 80]   # published [N*m]
 damping: [3.0, 3.0, 3.0, 1.5, 1.5, 1.5]         # [N*m*s/rad], assumed
 frictionloss: [1.2, 1.2, 1.2, 0.6, 0.6, 0.6] # [N*m], assumed
 armature: [0.8, 0.8, 0.8, 0.3, 0.3, 0.3]        # [kg*m^2], assumed (gear ratio ~100)
+# Without joint-torque feedback its controller cancels the joint friction by a model-based
+# feed-forward on the reference joint velocity (snapfit.sim.impedance): this fraction of the
+# Coulomb + viscous model above (assumed: a friction identification good to ~10 %, the order
+# reported for cobot friction models, e.g. Gaz et al. 2019 for the FR3's)
+friction_comp: 0.9
 q_ready: [0.0, 0.5, 1.6, 0.0, 1.0, 0.0]         # IK seed, tool pointing down (assumed)
 tcp_ready: [0.45, 0.0, 0.30]
 gripper:
