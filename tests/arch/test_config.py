@@ -37,6 +37,8 @@ BAD = [
     (["closedloop", "trials=0"], "trials must be >= 1"),
     (["closedloop", "misalignment_mm=-3"], "misalignment_mm must be >= 0"),
     (["closedloop", "part.break_N=abc"], "'abc'"),
+    (["closedloop", "part.brake_N=30"], "brake_N"),  # an unknown part key is refused
+    (["closedloop", "part.lip.strength_MPa=-40"], "lip values must be > 0"),
     (["closedloop", "+foo=1"], "foo"),
 ]
 
@@ -65,7 +67,7 @@ def test_train_type_error_comes_before_any_loading(tmp_path: Path) -> None:
 
 
 def test_part_override_reaches_the_simulation(tmp_path: Path) -> None:
-    """part.break_N=5: the lens breaks in every insertion (catalog: 24.5 N), and the trial
+    """part.break_N=5: the lens breaks in every insertion (catalog: 34 N), and the trial
     record (summary.json: the part the job simulated) says 5 N."""
     r = snapfit(
         "closedloop",
@@ -83,3 +85,24 @@ def test_part_override_reaches_the_simulation(tmp_path: Path) -> None:
     assert doc["config"]["part_spec"]["break_N"] == 5.0
     trial = doc["trials"][0]
     assert trial["outcome"] == "fracture" and trial["fractured"], trial
+
+
+def test_part_geometry_and_lip_overrides_reach_the_simulated_part() -> None:
+    """part.lip.* and part.geometry.* change the PartSpec the world's snap law runs: the
+    derived break force, clearance and capture follow, and so do the drawn lens's."""
+    from hydra import compose, initialize_config_module
+
+    from snapfit.closedloop.config import trial_cfg
+    from snapfit.closedloop.trial import run_trial
+
+    short = ["episode.max_s=0.5", "controller=impedance"]
+    with initialize_config_module("snapfit.conf", version_base="1.3"):
+        base = trial_cfg(compose("closedloop", overrides=short))
+        over = ["part.lip.strength_MPa=80", "part.geometry.bore_mm=41.0"]
+        mine = trial_cfg(compose("closedloop", overrides=[*short, *over]))
+    assert mine.part_spec.break_N == pytest.approx(2 * base.part_spec.break_N)
+    assert mine.part_spec.clearance_mm == pytest.approx(0.5)
+    assert mine.part_spec.capture_mm == pytest.approx(base.part_spec.capture_mm + 0.2)
+    # the trial's own lens (drawn around the spec, same seed) carries the override
+    b0, b1 = (run_trial(c, 0).metrics["break_N"] for c in (base, mine))
+    assert b1 == pytest.approx(2 * b0)

@@ -15,7 +15,7 @@ from snapfit.closedloop.config import trial_cfg
 from snapfit.closedloop.episode import load_episode, save_episode
 from snapfit.closedloop.report import summarise
 from snapfit.closedloop.trial import TrialResult, run_trial
-from snapfit.sim.parts import load_part
+from snapfit.sim.robots import load_robot
 from snapfit.sim.vic import VICParams, stiffness
 
 FAST = ["ds.lookahead_s=0.05", "episode.settle_s=0.5"]
@@ -79,11 +79,16 @@ def test_vic_softens_the_holding_arm_and_stops_the_inserter(
     assert vic.episode.contact_force[-1] < 0.5 * imp.episode.contact_force[-1]
 
 
-def test_stiff_position_control_overloads_the_lens() -> None:
-    # at the paper's DS pace (FAST's quicker approach lags 0.4 mm sideways at contact)
-    pos = _run("controller=position", fast=False).metrics
-    assert pos["jam"] is None and pos["snap_s"] is not None  # it gets in and snaps ...
-    assert pos["outcome"] == "fracture" and pos["F_max_N"] > load_part("lens_frame").break_N
+def test_aligned_position_control_seats_the_lens_and_its_force_guard_stops_the_push() -> None:
+    # perfectly aligned, at the paper's DS pace: the stiff servo passes the latch, drives on
+    # towards p2^(4) and the robots' collision reflex halts it at collision_force_N, below
+    # the lens's break force (the same commanded pose as the compliant schemes)
+    aligned = ("misalignment_mm=0", "depth_error_mm=0", "tilt_error_mrad=0")
+    pos = _run("controller=position", *aligned, fast=False).metrics
+    guard = load_robot("heal").collision_force_N
+    assert pos["outcome"] == "success" and pos["jam"] is None
+    assert pos["guard_halt_s"] is not None and pos["guard_halt_s"] > pos["snap_s"]
+    assert guard <= pos["F_max_N"] < min(guard + 3.0, pos["break_N"])
 
 
 def test_printed_schedule_jumps_down_and_climbs_back(runs: dict[str, TrialResult]) -> None:

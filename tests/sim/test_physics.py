@@ -67,9 +67,9 @@ def test_jam_when_and_only_when_misaligned_beyond_capture():
 
 
 def test_wedges_when_the_offset_left_at_the_lead_in_end_exceeds_the_clearance():
-    # no shipped part sets clearance_mm (see conf/part/lens_frame.yaml): a lens with 0.3 mm
-    part = load_part("lens_frame").scaled(clearance_mm=0.3)
-    assert load_part("lens_frame").clearance_mm is None
+    # the spring model of parts without a geometry block (the lens's contact model: test_jam)
+    part = load_part("usb_c").scaled(clearance_mm=0.3)
+    assert load_part("usb_c").clearance_mm is None and part.geometry is None
     lead_in = part.latches[0].start_mm * 1e-3
     xs = np.linspace(0.0, (part.travel_mm + 0.05) * 1e-3, 4001)
     for off_mm, wedged in ((0.9 * part.clearance_mm, False), (1.1 * part.clearance_mm, True)):

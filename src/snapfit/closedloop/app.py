@@ -26,7 +26,7 @@ from snapfit.closedloop.report import summarise, write_table
 from snapfit.closedloop.trial import run_trial
 from snapfit.dataset.atomic import write_json_atomic, write_text_atomic
 from snapfit.provenance import git_sha
-from snapfit.sim.parts import PartSpec, part_from_dict
+from snapfit.sim.parts import PartSpec, part_from_record
 
 
 def _run_one(c: TrialCfg, trial: int, ep_dir: Path | None) -> tuple[dict, np.ndarray]:
@@ -96,7 +96,7 @@ def _cfg_doc(c: TrialCfg) -> dict[str, Any]:
 
 def _job_part(doc: dict[str, Any]) -> PartSpec:
     """The part a job simulated (its ``part.*`` overrides included), from its summary."""
-    return part_from_dict(doc["config"]["part_spec"])
+    return part_from_record(doc["config"]["part_spec"])
 
 
 def aggregate_sweep(sweep_dir: Path) -> Path | None:

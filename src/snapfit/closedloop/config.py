@@ -109,6 +109,7 @@ class ClosedLoopConf:
     plots: bool
     misalignment_mm: float
     depth_error_mm: float
+    tilt_error_mrad: float
     robots: list[str]
     episode: EpisodeCfg
     ds: DSParams = field(default_factory=DSParams)
@@ -121,7 +122,10 @@ class ClosedLoopConf:
         if self.workers < 1:
             raise SnapfitError(f"workers must be >= 1, got {self.workers}")
         _non_negative(
-            "closedloop", misalignment_mm=self.misalignment_mm, depth_error_mm=self.depth_error_mm
+            "closedloop",
+            misalignment_mm=self.misalignment_mm,
+            depth_error_mm=self.depth_error_mm,
+            tilt_error_mrad=self.tilt_error_mrad,
         )
         if len(self.robots) != 2:
             raise SnapfitError(f"robots must name two arms (holding, inserting), got {self.robots}")
@@ -148,6 +152,7 @@ class TrialCfg:
     misalignment_mm: float
     seed: int
     depth_error_mm: float  # axial perception error: uniform in +- this (mm)
+    tilt_error_mrad: float  # perception error of the mate's axis: Gaussian sd per axis
     robots: tuple[str, str]
     settle_s: float
     phase3_timeout_s: float
@@ -182,6 +187,7 @@ def trial_cfg(cfg: DictConfig | ClosedLoopConf) -> TrialCfg:
         misalignment_mm=c.misalignment_mm,
         seed=c.seed,
         depth_error_mm=c.depth_error_mm,
+        tilt_error_mrad=c.tilt_error_mrad,
         robots=(c.robots[0], c.robots[1]),
         settle_s=e.settle_s,
         phase3_timeout_s=e.phase3_timeout_s,

@@ -24,6 +24,7 @@ times are recorded (``snap_s``, ``onset_label_s``).
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -46,21 +47,41 @@ from snapfit.sim.bimanual import (
     solve_ik,
 )
 from snapfit.sim.ds import BimanualDS
-from snapfit.sim.parts import draw_f_peak_scale
+from snapfit.sim.parts import draw_break_scale, draw_f_peak_scale
 from snapfit.sim.vic import StiffnessSchedule
 
 INSERT_AXIS = 2  # the impedance target frame's z is the tool (= insertion) axis
 
 
-def _perception_error(rng: np.random.Generator, radius_mm: float, u: np.ndarray) -> np.ndarray:
-    """Uniform in a disc of ``radius_mm`` perpendicular to the insertion axis (m)."""
-    # horizontal axis: (u x z, u x (u x z)); vertical: (x, u x x)
+def _perception_axes(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit axes perpendicular to the insertion axis u: horizontal (u x z, u x (u x z))
+    or, for a vertical u, (x, u x x)."""
     a = np.cross(u, [0.0, 0.0, 1.0]) if abs(u[2]) < 0.9 else perpendicular(u)
     a /= np.linalg.norm(a)
-    b = np.cross(u, a)
-    r = radius_mm * 1e-3 * np.sqrt(rng.uniform())
-    th = rng.uniform(0, 2 * np.pi)
-    return r * (np.cos(th) * a + np.sin(th) * b)
+    return a, np.cross(u, a)
+
+
+def _perception_error(rng: np.random.Generator, sd_mm: float, u: np.ndarray) -> np.ndarray:
+    """Lateral error (m): Gaussian, ``sd_mm`` per axis perpendicular to u."""
+    a, b = _perception_axes(u)
+    ea, eb = rng.normal(0.0, sd_mm * 1e-3, 2)
+    return ea * a + eb * b
+
+
+def _tilted(quat: np.ndarray, rng: np.random.Generator, sd_mrad: float, u: np.ndarray):
+    """``quat`` turned by a Gaussian tilt (``sd_mrad`` per axis perpendicular to u): arm 2
+    aligns the part with the mate's axis as it perceives it."""
+    a, b = _perception_axes(u)
+    ta, tb = rng.normal(0.0, sd_mrad * 1e-3, 2)
+    rv = ta * a + tb * b
+    ang = float(np.linalg.norm(rv))
+    if ang == 0.0:
+        return np.asarray(quat, float).copy(), 0.0
+    dq = np.empty(4)
+    mujoco.mju_axisAngle2Quat(dq, rv / ang, ang)
+    out = np.empty(4)
+    mujoco.mju_mulQuat(out, dq, np.asarray(quat, float))
+    return out, ang
 
 
 def keyframes(w: BimanualWorld, delta: np.ndarray) -> list[np.ndarray]:
@@ -107,7 +128,9 @@ LOG_KEYS = ("t", "pos", "quat", "force", "K", "z", "err", "p", "phase", "depth",
 LOG_KEYS += ("xref", "qd")
 
 
-def _outcome(law: Any, t_trigger: float | None, onset: float | None) -> str:
+def _outcome(
+    law: Any, t_trigger: float | None, onset: float | None, t_halt: float | None = None
+) -> str:
     # a jam happens at the lead-in, before any latch force: pushed on, a jammed part may break
     # later (``fractured``), but the jam is what failed (as in the synthesis)
     if law.jammed:
@@ -118,6 +141,8 @@ def _outcome(law: Any, t_trigger: float | None, onset: float | None) -> str:
         return "success"
     if t_trigger is not None and onset is None:
         return "premature_halt"  # a false trigger stopped the insertion before the snap
+    if t_halt is not None:
+        return "premature_halt"  # the force guard stopped it before the snap
     return "no_engagement"
 
 
@@ -145,16 +170,22 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     wall0 = time.perf_counter()
     rng = np.random.default_rng([c.seed, trial])
     # this trial's part: the synthesis's part-to-part spread of the latch force
-    f_scale = draw_f_peak_scale(np.random.default_rng([c.seed, trial, 2]))
-    part = c.part_spec.scaled(f_peak=f_scale)
+    part_rng = np.random.default_rng([c.seed, trial, 2])
+    f_scale = draw_f_peak_scale(part_rng)
+    b_scale = draw_break_scale(part_rng)
+    part = c.part_spec.scaled(f_peak=f_scale, break_N=c.part_spec.break_N * b_scale)
     w = BimanualWorld(part, c.layout, c.robots)
     lateral = _perception_error(rng, c.misalignment_mm, w.u)
     along = rng.uniform(-1.0, 1.0) * c.depth_error_mm * 1e-3
+    q_tilt, tilt_err = _tilted(
+        w.quat[INSERT], np.random.default_rng([c.seed, trial, 3]), c.tilt_error_mrad, w.u
+    )
     delta = lateral + along * w.u
     kf = keyframes(w, delta)
     check_reach(w, kf)
     w.place_arms((kf[HOLD][0], kf[INSERT][0]), work=(kf[HOLD][2], kf[INSERT][2]))
     quats = [np.tile(w.quat[i], (4, 1)) for i in (HOLD, INSERT)]
+    quats[INSERT][2:] = q_tilt  # staging and insertion: along the perceived axis
     ds = BimanualDS(kf, quats, c.ds)
     ctl = c.controller
     for arm in w.ctl:
@@ -184,6 +215,14 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     t_snap: float | None = None  # snap-through: the first latch passed (see module doc)
     sync_err: list[float] = []
     dec_err: list[float] = []
+    # tracking: arm 2's tool tilt from its target in transport (phases 1-2), and the part's
+    # lateral offset and tilt in the mate at first contact
+    tilt_transport = 0.0
+    at_contact: tuple[float, float] | None = None
+    # the robots' force guard (collision reflex): both arms halt where they are once the
+    # interface force exceeds the inserting robot's collision_force_N (all schemes alike)
+    guard = float(w.specs[INSERT].collision_force_N)
+    t_halt: float | None = None
     n_ticks = int(round(c.max_s * c.ds.rate_hz))
     setup_s = time.perf_counter() - wall0  # world build, IK, model load: not sim time
     loop0 = time.perf_counter()
@@ -208,6 +247,10 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
                 t_end = min(t_end, w.t + c.settle_s)
         if cmd.phase in (1, 2):
             sync_err.append(float(cmd.err.mean()))
+            mujoco.mju_quat2Mat(R, cmd.quat[INSERT])
+            z_tool = w.data.site_xmat[w.site[INSERT]].reshape(3, 3)[:, 2]
+            cos = float(z_tool @ R.reshape(3, 3)[:, 2])
+            tilt_transport = max(tilt_transport, float(np.arccos(min(1.0, cos))))
         elif cmd.phase == 3 and t_trigger is None:
             dec_err.append(float(cmd.err[INSERT]))
         x_ref += cmd.vel / c.ds.rate_hz
@@ -225,6 +268,17 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
             w.step()
             block[j] = w.hold_joint_vel()
             fmax_block = max(fmax_block, w.iface.force)
+            if at_contact is None and w.law.contact:
+                at_contact = (float(np.hypot(*w.iface.lat)), w.iface.tilt)
+            if t_halt is None and math.hypot(w.iface.force, *w.iface.lat_force) > guard:
+                t_halt = w.t
+                w.law.halted()  # stuck on a loaded chamfer: a jam
+                ds.stop(INSERT)
+                x_ref[INSERT] = w.ee_pos()[INSERT]  # the reflex holds the pose it is in
+                w.ctl[INSERT].set_target(x_ref[INSERT])
+                w.ctl[INSERT].set_ref_velocity((0.0, 0.0, 0.0))
+                w.data.ctrl[act0[INSERT] : act0[INSERT] + 3] = 0.0
+                t_end = min(t_end, w.t + c.settle_s)
             if t_snap is None and w.law.n_passed and not w.law.broken:
                 t_snap = w.t
         sample = sensor.push(block)
@@ -277,7 +331,7 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
     wall = time.perf_counter() - loop0
     law = w.law
     onset = t_snap
-    outcome = _outcome(law, t_trigger, onset)
+    outcome = _outcome(law, t_trigger, onset, t_halt)
     latency, false_trig, repeats = _score_events(gated_events, onset, c.detector.tolerance_s)
     t_arr = np.asarray(log["t"])
     force = np.asarray(log["force"])
@@ -312,6 +366,13 @@ def run_trial(c: TrialCfg, trial: int) -> TrialResult:
         "fractured": law.broken,
         "success": outcome == "success",
         "F_max_N": float(law.f_max),
+        "break_N": float(part.break_N),
+        "F_chamfer_N": float(law.f_lead_in_max),  # peak force on the lead-in (centring)
+        "guard_halt_s": t_halt,
+        "tilt_error_mrad": float(tilt_err * 1e3),
+        "tilt_transport_mrad": tilt_transport * 1e3,
+        "lateral_at_contact_mm": None if at_contact is None else at_contact[0] * 1e3,
+        "tilt_at_contact_mrad": None if at_contact is None else at_contact[1] * 1e3,
         # the 100 Hz log's block maxima before / after the snap-through: which one sets F_max
         "F_pre_snap_N": float(pre.max()) if pre.size else 0.0,
         "F_post_snap_N": float(post.max()) if post.size else None,

@@ -16,11 +16,16 @@ workers: 1                # processes over trials (joblib); results do not depen
 out: closedloop-out       # single runs; a multirun writes into each job's hydra dir
 save_episodes: true       # episodes/trial-XXX (episode.json + timeseries.parquet) for `snapfit viz`
 plots: true
-# Perception error: arm 2's staging pose is off by a random lateral offset, uniform in a disc of
-# this radius (mm) perpendicular to the insertion axis (paper: "sub-millimeter misalignments").
-misalignment_mm: 0.8
-# ... and along the insertion axis: where arm 2 believes the groove entry is, uniform in
-# +- this (mm); it shifts arm 2's staging and end-of-insertion keyframes p2^(3), p2^(4).
+# Perception error: where arm 2 believes the mate's groove is. Lateral (perpendicular to
+# the insertion axis): Gaussian, this sd (mm) per axis, and the mate's axis tilted by a
+# Gaussian of tilt_error_mrad sd per axis. Scale (assumed): a hand-eye calibrated camera at
+# ~0.5 m localises a fiducial to ~0.5 mm and a few mrad (the order hand-eye calibration
+# papers report, e.g. Tsai & Lenz 1989, IEEE T-RA 5(3): ~1 mm, ~0.1 deg); 0.5 mm is also
+# the synthesis's misalign_sd_mm (conf/synth_preset).
+misalignment_mm: 0.5
+tilt_error_mrad: 3.0
+# ... and along the insertion axis: uniform in +- this (mm); it shifts arm 2's staging and
+# end-of-insertion keyframes p2^(3), p2^(4).
 depth_error_mm: 0.5
 robots: [fr3, heal]       # arm 1 holds the mate, arm 2 inserts the part (the paper's platform)
 

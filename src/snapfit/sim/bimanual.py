@@ -291,6 +291,7 @@ class Interface:
     lat: tuple[float, float] = (0.0, 0.0)  # m, part offset in the mate's x/y
     force: float = 0.0  # N, axial
     lat_force: tuple[float, float] = (0.0, 0.0)
+    tilt: float = 0.0  # rad, part axis vs mate axis
 
 
 @dataclass
@@ -387,8 +388,12 @@ class BimanualWorld:
         lat_x, lat_y = float(rel @ R[:, 0]), float(rel @ R[:, 1])
         vrel = d.cvel[self.part_id, 3:] - d.cvel[self.mate, 3:]  # linear part of cvel (at com)
         v = float(vrel @ u)
-        f, fx, fy = self.law.step(x, v, lat_x, lat_y, self.t)
+        # the part's axis (its z, along u when aligned) against the mate's: Whitney's tilt
+        zp = d.xmat[self.part_id].reshape(3, 3)[:, 2]
+        tilt = float(np.arccos(min(1.0, max(-1.0, float(zp @ u)))))
+        f, fx, fy = self.law.step(x, v, lat_x, lat_y, self.t, tilt)
         it = self.iface
+        it.tilt = tilt
         it.depth, it.vel, it.lat, it.force, it.lat_force = x, v, (lat_x, lat_y), f, (fx, fy)
         F = -f * u + fx * R[:, 0] + fy * R[:, 1]  # on the part: pushed back out, centred
         d.xfrc_applied[self.part_id, :3] = F

@@ -13,12 +13,24 @@ back out) and the lateral force on the part; it keeps the state a real latch has
 * friction: Coulomb (with optional static/kinetic ratio: stick-slip) + viscous.
 * end of travel: ``barrier`` (stiff seat), ``none`` (soft far rim: overshoot) or
   ``spring_return`` (a preloaded return spring, then the plunger bottoms).
-* jam, two ways. Lateral offset at first contact beyond ``capture_mm``: the part lands on
-  the rim (a stiff wall at x=0). Inside the capture range the chamfer pushes the part to
-  the centre with ``chamfer_stiffness_N_m``, but only as far as whatever holds it laterally
-  gives way: a stiff arm keeps its offset, a compliant one is centred. Where the lead-in
-  ends (the first latch's start) an offset still above ``clearance_mm`` wedges the part in
-  the bore (a stiff wall at that depth). Parts without ``clearance_mm`` never wedge.
+* jam. Lateral offset at first contact beyond ``capture_mm``: the part lands on the rim
+  (a stiff wall at x=0). Inside the capture range, two models:
+
+  - parts with a ``geometry`` block (diameter, bore, chamfer angle, friction): clearance
+    ``(bore - diameter) / 2`` and capture ``clearance + lead_in tan(beta)`` follow from it
+    (the lead-in ends where the first latch starts). The chamfer and the bore wall are
+    contacts: the part's edge penetrating the allowed radius (``clearance + chamfer width
+    (1 - x / lead_in)``, then ``clearance``) gets a normal force ``N = k p cos(beta)``, whose
+    centring and axial parts are ``N (cos b - mu sin b)`` and ``N (sin b + mu cos b)``: the
+    centring force is ``F_axial (1 - mu tan b) / (tan b + mu)``. How far it centres the part
+    is set by whatever holds the two parts laterally: stiff holders need a large axial
+    force (``centring_load`` records it, the closed loop's force guard reads it as a jam).
+    Tilt: at each step in the bore Whitney's two-point test (``whitney_wedged``): the tilted
+    part spans the bore (two-point contact) at an engaged length shorter than ``mu d``,
+    so the contact forces close inside the friction cones: wedged, a wall at that depth.
+  - parts without it: the chamfer pushes the part to the centre with
+    ``chamfer_stiffness_N_m``; where the lead-in ends an offset still above
+    ``clearance_mm`` wedges it (parts without ``clearance_mm`` never wedge).
 * fracture: the interface force exceeds ``break_N``: all unpassed latches break
   (their force vanishes for good); the time and force are recorded.
 """
@@ -74,6 +86,9 @@ class PartSpec:
     break_N: float
     modes: tuple[tuple[float, float, float], ...]
     clearance_mm: float | None = None  # radial play past the lead-in (None: no wedging)
+    # diameter_mm, bore_mm, chamfer_deg (from the insertion axis), mu, thickness_mm: the
+    # contact model of the lead-in and the bore (module doc); None: the spring model
+    geometry: dict[str, float] | None = None
 
     @property
     def travel_mm(self) -> float:
@@ -106,13 +121,73 @@ def load_part(name: str) -> PartSpec:
     return part_from_dict(load_catalog_entry("part", name, PARTS))
 
 
+KEYS = {
+    "name", "taxonomy", "mass_kg", "mate_mass_kg", "latches", "friction", "end", "seat_mm",
+    "capture_mm", "chamfer_stiffness_N_m", "break_N", "modes", "clearance_mm", "geometry",
+    "lip",
+}  # fmt: skip
+GEOMETRY_KEYS = {"diameter_mm", "bore_mm", "chamfer_deg", "mu", "thickness_mm"}
+LIP_KEYS = {"strength_MPa", "width_mm", "thickness_mm", "length_mm"}
+
+
+def lip_break_N(lip: dict[str, float]) -> float:
+    """Break force of a latch lip loaded at its tip: a cantilever of width b, thickness h,
+    length L breaks when the root stress 6 F L / (b h^2) reaches the strength."""
+    b, h, ln = (lip[k] * 1e-3 for k in ("width_mm", "thickness_mm", "length_mm"))
+    return lip["strength_MPa"] * 1e6 * b * h * h / (6.0 * ln)
+
+
+def _geometry(c: dict[str, Any], lead_in_mm: float) -> tuple[dict[str, float], float, float]:
+    """(geometry, clearance_mm, capture_mm) of a part with a ``geometry`` block."""
+    g = {k: float(v) for k, v in c["geometry"].items()}
+    unknown = set(g) - GEOMETRY_KEYS
+    if unknown or len(g) != len(GEOMETRY_KEYS):
+        raise SnapfitError(
+            f"part {c.get('name')}: geometry needs exactly {sorted(GEOMETRY_KEYS)}"
+            + (f"; unknown: {sorted(unknown)}" if unknown else "")
+        )
+    for k in ("capture_mm", "clearance_mm"):
+        if c.get(k) is not None:
+            raise SnapfitError(f"part {c.get('name')}: {k} follows from geometry; do not set it")
+    if min(g.values()) < 0 or g["diameter_mm"] <= 0 or g["thickness_mm"] <= 0:
+        raise SnapfitError(f"part {c.get('name')}: geometry values must be positive, got {g}")
+    clearance = 0.5 * (g["bore_mm"] - g["diameter_mm"])
+    if clearance < 0 or not 0 < g["chamfer_deg"] < 90:
+        raise SnapfitError(f"part {c.get('name')}: needs bore >= diameter, 0 < chamfer_deg < 90")
+    capture = clearance + lead_in_mm * math.tan(math.radians(g["chamfer_deg"]))
+    return g, clearance, capture
+
+
 def part_from_dict(c: dict[str, Any]) -> PartSpec:
+    unknown = set(c) - KEYS
+    if unknown:
+        raise SnapfitError(
+            f"part {c.get('name')}: unknown key(s) {sorted(unknown)}; known: {sorted(KEYS)}"
+        )
     end = dict(c["end"])
     if end.get("type") not in END_TYPES:
         raise SnapfitError(f"part {c.get('name')}: end.type must be one of {END_TYPES}")
     latches = tuple(Latch(**la) for la in c["latches"])
     if not latches:
         raise SnapfitError(f"part {c.get('name')}: needs at least one latch")
+    geometry, clearance, capture = None, c.get("clearance_mm"), c.get("capture_mm")
+    if c.get("geometry") is not None:
+        geometry, clearance, capture = _geometry(c, latches[0].start_mm)
+    if capture is None:
+        raise SnapfitError(f"part {c.get('name')}: needs capture_mm or a geometry block")
+    brk = c.get("break_N")
+    if c.get("lip") is not None:
+        lip = {k: float(v) for k, v in c["lip"].items()}
+        if set(lip) != LIP_KEYS:
+            raise SnapfitError(f"part {c.get('name')}: lip needs exactly {sorted(LIP_KEYS)}")
+        if min(lip.values()) <= 0:
+            raise SnapfitError(f"part {c.get('name')}: lip values must be > 0, got {lip}")
+        if brk is None:  # a break_N given (e.g. part.break_N=30) overrides the derivation
+            brk = lip_break_N(lip)
+    if brk is None:
+        raise SnapfitError(f"part {c.get('name')}: needs break_N or a lip block")
+    if float(brk) <= 0:
+        raise SnapfitError(f"part {c.get('name')}: break_N must be > 0, got {brk}")
     return PartSpec(
         name=str(c["name"]),
         taxonomy=dict(c["taxonomy"]),
@@ -122,12 +197,22 @@ def part_from_dict(c: dict[str, Any]) -> PartSpec:
         friction={k: float(v) for k, v in c["friction"].items()},
         end={k: (v if k == "type" else float(v)) for k, v in end.items()},
         seat_mm=float(c["seat_mm"]),
-        capture_mm=float(c["capture_mm"]),
-        chamfer_stiffness_N_m=float(c["chamfer_stiffness_N_m"]),
-        break_N=float(c["break_N"]),
+        capture_mm=float(capture),
+        chamfer_stiffness_N_m=float(c.get("chamfer_stiffness_N_m", 0.0)),
+        break_N=float(brk),
         modes=tuple(tuple(float(x) for x in m) for m in c["modes"]),
-        clearance_mm=None if c.get("clearance_mm") is None else float(c["clearance_mm"]),
+        clearance_mm=None if clearance is None else float(clearance),
+        geometry=geometry,
     )
+
+
+def part_from_record(d: dict[str, Any]) -> PartSpec:
+    """A PartSpec from its own ``dataclasses.asdict`` record (e.g. a summary.json's
+    ``part_spec``): the derived values as they were, nothing re-derived."""
+    kw = dict(d)
+    kw["latches"] = tuple(Latch(**la) for la in d["latches"])
+    kw["modes"] = tuple(tuple(m) for m in d["modes"])
+    return PartSpec(**kw)
 
 
 F_PEAK_SD = 0.08  # part-to-part spread of the latch force (moulding tolerance, assumed)
@@ -136,6 +221,31 @@ F_PEAK_SD = 0.08  # part-to-part spread of the latch force (moulding tolerance, 
 def draw_f_peak_scale(rng: Any) -> float:
     """One part's latch-force scale: N(1, F_PEAK_SD), clipped to +-25 %."""
     return float(min(max(rng.normal(1.0, F_PEAK_SD), 0.75), 1.25))
+
+
+# part-to-part spread of the break force: moulded thermoplastics break with a Weibull
+# modulus of order 10 (assumed), a coefficient of variation ~1.2 / m = 0.12
+BREAK_SD = 0.12
+
+
+def draw_break_scale(rng: Any) -> float:
+    """One part's break-force scale: N(1, BREAK_SD), clipped to +-36 % (3 sd)."""
+    return float(min(max(rng.normal(1.0, BREAK_SD), 1 - 3 * BREAK_SD), 1 + 3 * BREAK_SD))
+
+
+def whitney_wedged(g: dict[str, float], engaged_mm: float, tilt_rad: float) -> bool:
+    """Whitney's two-point wedging test (Whitney 1982, J. Dyn. Sys. Meas. Control 104:65):
+    a part of diameter d tilted by theta in a bore D touches it at two points once its
+    engaged length l satisfies d cos(theta) + l sin(theta) >= D; it wedges (the two
+    contact forces point at each other inside their friction cones) if that happens at
+    l < mu d. ``engaged_mm`` is capped at the part's thickness."""
+    d, big = g["diameter_mm"], g["bore_mm"]
+    ln = min(engaged_mm, g["thickness_mm"])
+    th = abs(tilt_rad)
+    if ln <= 0.0 or th <= 0.0:
+        return False
+    two_point = d * math.cos(th) + ln * math.sin(th) >= big
+    return two_point and ln < g["mu"] * d
 
 
 @dataclass
@@ -163,6 +273,8 @@ class SnapLaw:
     contact: bool = False
     f_max: float = 0.0
     last_force: float = 0.0
+    centring_load: float = 0.0  # N: the chamfer / bore-wall normal force now (geometry parts)
+    f_lead_in_max: float = 0.0  # N: peak interface force while on the lead-in (the chamfer)
 
     def __post_init__(self) -> None:
         p = self.part
@@ -198,6 +310,11 @@ class SnapLaw:
         self._in_bore = False
         self._jam_at = 0.0  # depth of the wall a jammed part stands on
         self._kch = p.chamfer_stiffness_N_m
+        self._geo = p.geometry
+        if self._geo is not None:
+            b = math.radians(self._geo["chamfer_deg"])
+            self._cb, self._sb, self._mu = math.cos(b), math.sin(b), self._geo["mu"]
+            self._w_ch = self._lead_in * math.tan(b)  # chamfer's radial width (m)
         self._break = p.break_N
         self._k_wall = 1.0e5  # rim/retention stiffness (assumed, plastic on plastic)
         self._c_wall = 400.0  # damping ratio ~0.4 on ~2.5 kg (lossy plastic contact)
@@ -222,8 +339,9 @@ class SnapLaw:
         return fc * math.tanh(v / V_EPS) + self._fv * v
 
     def step(
-        self, x: float, v: float, lat_x: float, lat_y: float, t: float
+        self, x: float, v: float, lat_x: float, lat_y: float, t: float, tilt: float = 0.0
     ) -> tuple[float, float, float]:
+        """``tilt``: the part's axis relative to the mate's (rad), for the wedging test."""
         if x <= 0.0 and not self.contact:
             self.last_force = 0.0
             return 0.0, 0.0, 0.0
@@ -237,9 +355,20 @@ class SnapLaw:
         self.last_tap = tap
         if self.pre_seated:
             x = x + self._x0 if x > 0.0 else x
+        if (
+            self._geo is not None
+            and not self.jammed
+            and x >= self._lead_in
+            and whitney_wedged(self._geo, (x - self._lead_in) * 1e3, tilt)
+        ):
+            self.jammed, self.jam_reason, self._jam_at = True, "wedged", x
         if not self.jammed and not self._in_bore and x >= self._lead_in:
             self._in_bore = True
-            if self._clearance is not None and math.hypot(lat_x, lat_y) > self._clearance:
+            if (
+                self._geo is None
+                and self._clearance is not None
+                and math.hypot(lat_x, lat_y) > self._clearance
+            ):
                 # the chamfer could not centre it (the holder is too stiff sideways): wedged
                 self.jammed, self.jam_reason, self._jam_at = True, "wedged", x
         if self.jammed:
@@ -254,10 +383,14 @@ class SnapLaw:
         # the contact load builds over the lead-in (the chamfer's slope takes the part from a
         # touch to full centring), not as a step at the first touch
         engaged = min(1.0, x / self._lead_in) if self._lead_in > 0.0 else 1.0
-        fx = -self._kch * engaged * lat_x
-        fy = -self._kch * engaged * lat_y
-        lat_load = math.hypot(fx, fy)
-        f = engaged * self._friction(v, lat_load)
+        if self._geo is not None:
+            f, fx, fy = self._contact(x, v, lat_x, lat_y)
+            f += engaged * self._friction(v, 0.0)
+        else:
+            fx = -self._kch * engaged * lat_x
+            fy = -self._kch * engaged * lat_y
+            lat_load = math.hypot(fx, fy)
+            f = engaged * self._friction(v, lat_load)
         for i, (s, e, peak, r, shape) in enumerate(self._lat):
             u = x - s
             if u <= 0.0:
@@ -291,7 +424,32 @@ class SnapLaw:
             if x > self._bottom:
                 f += max(self._end_k * (x - self._bottom) + self._end_c * v, 0.0)
         self._track(f + tap, t)
+        if x < self._lead_in:
+            self.f_lead_in_max = max(self.f_lead_in_max, f + tap)
         return f + tap, fx, fy
+
+    def halted(self) -> None:
+        """The robot's force guard stopped the push: a part held back by a loaded chamfer
+        or bore wall before its first latch is jammed there (``jam_reason`` "chamfer")."""
+        if not self.jammed and self.n_passed == 0 and self.centring_load > 0.0:
+            self.jammed, self.jam_reason = True, "chamfer"
+
+    def _contact(self, x: float, v: float, lat_x: float, lat_y: float) -> tuple[float, ...]:
+        """Chamfer / bore-wall contact of the part's edge: (axial, fx, fy) on the part."""
+        rho = math.hypot(lat_x, lat_y)
+        on_chamfer = x < self._lead_in
+        allowed = self._clearance + (self._w_ch * (1.0 - x / self._lead_in) if on_chamfer else 0.0)
+        pen = rho - allowed
+        if pen <= 0.0 or rho == 0.0:
+            self.centring_load = 0.0
+            return 0.0, 0.0, 0.0
+        cb, sb = (self._cb, self._sb) if on_chamfer else (1.0, 0.0)
+        n = self._k_wall * pen * cb  # normal force: penetration along the surface normal
+        slide = math.tanh(v / V_EPS)  # friction opposes the part sliding in (or out)
+        centring = n * (cb - self._mu * sb * slide)
+        axial = n * (sb + self._mu * cb * slide)
+        self.centring_load = n
+        return axial, -centring * lat_x / rho, -centring * lat_y / rho
 
     def _tap(self, t: float) -> float:
         if self.contact_time is None or self._tap_v <= 0.0:
