@@ -21,7 +21,13 @@ from omegaconf import DictConfig
 from snapfit.closedloop.config import TrialCfg, cfg_doc, load_conf, trial_cfg
 from snapfit.closedloop.detector import checkpoint_dir
 from snapfit.closedloop.episode import save_episode
-from snapfit.closedloop.figures import plot_ds, plot_forces, plot_overtravel, plot_schedules
+from snapfit.closedloop.figures import (
+    plot_ds,
+    plot_forces,
+    plot_overtravel,
+    plot_schedules,
+    plot_success_vs,
+)
 from snapfit.closedloop.report import summarise, write_table
 from snapfit.closedloop.trial import run_trial
 from snapfit.dataset.atomic import write_json_atomic, write_text_atomic
@@ -99,6 +105,13 @@ def _job_part(doc: dict[str, Any]) -> PartSpec:
     return part_from_record(doc["config"]["part_spec"])
 
 
+# a sweep over one of these writes success / F_max / outcomes against it
+SWEEP_FIGURES = {
+    "misalignment_sd_mm": "success_vs_perception_error.png",
+    "k_trans": "outcomes_vs_stiffness.png",
+}
+
+
 def aggregate_sweep(sweep_dir: Path) -> Path | None:
     """Rebuild the sweep's table and contact-force figure from every finished job."""
     jobs = sorted(p.parent for p in Path(sweep_dir).glob("*/summary.json"))
@@ -108,6 +121,9 @@ def aggregate_sweep(sweep_dir: Path) -> Path | None:
     for j in jobs:
         doc = json.loads((j / "summary.json").read_text())
         s = summarise(doc["trials"])  # from the per-trial rows: one definition of every column
+        # the swept perception error and stiffness, as configured (for the sweep figures)
+        s["misalignment_sd_mm"] = doc["config"]["misalignment_mm"]
+        s["k_trans"] = doc["config"]["controller"]["k_trans"]
         sums.append(s)
         f = j / "aligned_force.npy"
         if f.is_file():
@@ -119,6 +135,9 @@ def aggregate_sweep(sweep_dir: Path) -> Path | None:
     path = write_table(Path(sweep_dir), sums)
     if groups:
         plot_forces(Path(sweep_dir) / "contact_force.png", groups)
+    for key, name in SWEEP_FIGURES.items():
+        if len({s[key] for s in sums}) > 1:
+            plot_success_vs(Path(sweep_dir) / name, sums, key)
     if len({s["overtravel_mm"] for s in sums}) > 1:
         part = _job_part(json.loads((jobs[0] / "summary.json").read_text()))
         plot_overtravel(Path(sweep_dir) / "fmax_vs_overtravel.png", sums, part)

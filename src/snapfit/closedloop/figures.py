@@ -67,6 +67,46 @@ def plot_forces(
     save_figure_atomic(fig, path)
 
 
+AXIS_LABELS = {
+    "misalignment_sd_mm": "perception error: lateral sd per axis (mm)",
+    "k_trans": "translational stiffness of both arms, k_trans (N/m)",
+}
+
+
+def plot_success_vs(path: Path, summaries: list[dict[str, Any]], key: str) -> None:
+    """Success rate, F_max and the share of jams against a swept config value, one line
+    per scheme (the perception-error and stiffness sweeps of issue 14)."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    schemes: dict[str, list[dict[str, Any]]] = {}
+    for s in summaries:
+        schemes.setdefault(f"{s['controller']} / {s['detector']}", []).append(s)
+    for name, ss in sorted(schemes.items()):
+        ss = sorted(ss, key=lambda s: s[key])
+        x = [s[key] for s in ss]
+        axes[0].plot(x, [100 * s["successes"] / s["trials"] for s in ss], marker="o", label=name)
+        m = np.array([s["F_max_mean_N"] for s in ss])
+        axes[1].errorbar(x, m, yerr=[s["F_max_std_N"] for s in ss], marker="o", capsize=3)
+        jams = [100 * s["outcomes"].get("jam", 0) / s["trials"] for s in ss]
+        axes[2].plot(x, jams, marker="o")
+    n = sorted({s["trials"] for s in summaries})
+    for ax, yl in zip(axes, ("success (%)", "F_max (N)", "jams (% of trials)"), strict=True):
+        ax.set_xlabel(AXIS_LABELS.get(key, key))
+        ax.set_ylabel(yl)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylim(-5, 105)
+    axes[2].set_ylim(-5, 105)
+    axes[0].legend(fontsize=7)
+    axes[0].set_title(
+        f"{summaries[0]['part']}, {'/'.join(map(str, n))} trials per point", fontsize=9
+    )
+    if key == "k_trans":
+        for ax in axes:
+            ax.set_xscale("log")
+    fig.tight_layout()
+    save_figure_atomic(fig, path)
+
+
 def plot_overtravel(path: Path, summaries: list[dict[str, Any]], part: PartSpec) -> None:
     """F_max against the commanded overtravel, one line per scheme: where the push after the
     snap (not the latch) sets the peak, and whether VIC's stop-and-soften lowers it."""
