@@ -18,7 +18,7 @@ import numpy as np
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
-from snapfit.closedloop.config import TrialCfg, cfg_doc, load_conf, trial_cfg
+from snapfit.closedloop.config import CONTROLLERS, TrialCfg, cfg_doc, load_conf, trial_cfg
 from snapfit.closedloop.detector import checkpoint_dir
 from snapfit.closedloop.episode import save_episode
 from snapfit.closedloop.figures import (
@@ -33,6 +33,7 @@ from snapfit.closedloop.trial import run_trial
 from snapfit.dataset.atomic import write_json_atomic, write_text_atomic
 from snapfit.provenance import git_sha
 from snapfit.sim.parts import PartSpec, part_from_record
+from snapfit.sim.robots import load_robot
 
 
 def _run_one(c: TrialCfg, trial: int, ep_dir: Path | None) -> tuple[dict, np.ndarray]:
@@ -124,6 +125,7 @@ def aggregate_sweep(sweep_dir: Path) -> Path | None:
         # the swept perception error and stiffness, as configured (for the sweep figures)
         s["misalignment_sd_mm"] = doc["config"]["misalignment_mm"]
         s["k_trans"] = doc["config"]["controller"]["k_trans"]
+        s["guard_N"] = load_robot(doc["config"]["robots"][1]).collision_force_N
         sums.append(s)
         f = j / "aligned_force.npy"
         if f.is_file():
@@ -136,7 +138,8 @@ def aggregate_sweep(sweep_dir: Path) -> Path | None:
     if groups:
         plot_forces(Path(sweep_dir) / "contact_force.png", groups)
     for key, name in SWEEP_FIGURES.items():
-        if len({s[key] for s in sums}) > 1:
+        # swept within one scheme (k_trans differs between schemes anyway)
+        if any(len({s[key] for s in sums if s["controller"] == c}) > 1 for c in CONTROLLERS):
             plot_success_vs(Path(sweep_dir) / name, sums, key)
     if len({s["overtravel_mm"] for s in sums}) > 1:
         part = _job_part(json.loads((jobs[0] / "summary.json").read_text()))

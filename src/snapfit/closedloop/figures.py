@@ -77,10 +77,11 @@ def plot_success_vs(path: Path, summaries: list[dict[str, Any]], key: str) -> No
     """Success rate, F_max and the share of jams against a swept config value, one line
     per scheme (the perception-error and stiffness sweeps of issue 14)."""
     plt = _plt()
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    fig, axes = plt.subplots(1, 4, figsize=(16, 3.8))
     schemes: dict[str, list[dict[str, Any]]] = {}
     for s in summaries:
         schemes.setdefault(f"{s['controller']} / {s['detector']}", []).append(s)
+    guard = summaries[0].get("guard_N")
     for name, ss in sorted(schemes.items()):
         ss = sorted(ss, key=lambda s: s[key])
         x = [s[key] for s in ss]
@@ -89,8 +90,14 @@ def plot_success_vs(path: Path, summaries: list[dict[str, Any]], key: str) -> No
         axes[1].errorbar(x, m, yerr=[s["F_max_std_N"] for s in ss], marker="o", capsize=3)
         jams = [100 * s["outcomes"].get("jam", 0) / s["trials"] for s in ss]
         axes[2].plot(x, jams, marker="o")
+        axes[3].plot(x, [s.get("F_chamfer_max_N", np.nan) for s in ss], marker="o")
+    if guard:
+        for ax in axes[1], axes[3]:
+            ax.axhline(guard, color="r", ls="--", lw=1, label="force guard")
+        axes[3].legend(fontsize=7)
     n = sorted({s["trials"] for s in summaries})
-    for ax, yl in zip(axes, ("success (%)", "F_max (N)", "jams (% of trials)"), strict=True):
+    labels = ("success (%)", "F_max (N)", "jams (% of trials)", "peak force on the chamfer (N)")
+    for ax, yl in zip(axes, labels, strict=True):
         ax.set_xlabel(AXIS_LABELS.get(key, key))
         ax.set_ylabel(yl)
         ax.grid(alpha=0.3)
@@ -101,8 +108,11 @@ def plot_success_vs(path: Path, summaries: list[dict[str, Any]], key: str) -> No
         f"{summaries[0]['part']}, {'/'.join(map(str, n))} trials per point", fontsize=9
     )
     if key == "k_trans":
+        ticks = sorted({s[key] for s in summaries})
         for ax in axes:
             ax.set_xscale("log")
+            ax.minorticks_off()
+            ax.set_xticks(ticks, [f"{v:g}" for v in ticks])
     fig.tight_layout()
     save_figure_atomic(fig, path)
 

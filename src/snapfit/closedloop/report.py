@@ -69,6 +69,8 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "F_pre_snap_mean_N": f_pre[0],
         "F_post_snap_mean_N": f_post[0],
         "F_max_success_mean_N": f_ok[0],
+        # the peak force on the lead-in (the chamfer centring the part), worst trial
+        "F_chamfer_max_N": max((r.get("F_chamfer_N") or 0.0) for r in rows),
         "F_max_success_std_N": f_ok[1],
         "detected": sum(r["detected"] for r in rows),
         "latency_mean_ms": lat[0],  # from the end of the latch drop
