@@ -18,15 +18,22 @@ import numpy as np
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
-from snapfit.closedloop.config import TrialCfg, cfg_doc, load_conf, trial_cfg
+from snapfit.closedloop.config import CONTROLLERS, TrialCfg, cfg_doc, load_conf, trial_cfg
 from snapfit.closedloop.detector import checkpoint_dir
 from snapfit.closedloop.episode import save_episode
-from snapfit.closedloop.figures import plot_ds, plot_forces, plot_overtravel, plot_schedules
+from snapfit.closedloop.figures import (
+    plot_ds,
+    plot_forces,
+    plot_overtravel,
+    plot_schedules,
+    plot_success_vs,
+)
 from snapfit.closedloop.report import summarise, write_table
 from snapfit.closedloop.trial import run_trial
 from snapfit.dataset.atomic import write_json_atomic, write_text_atomic
 from snapfit.provenance import git_sha
-from snapfit.sim.parts import PartSpec, part_from_dict
+from snapfit.sim.parts import PartSpec, part_from_record
+from snapfit.sim.robots import load_robot
 
 
 def _run_one(c: TrialCfg, trial: int, ep_dir: Path | None) -> tuple[dict, np.ndarray]:
@@ -96,7 +103,14 @@ def _cfg_doc(c: TrialCfg) -> dict[str, Any]:
 
 def _job_part(doc: dict[str, Any]) -> PartSpec:
     """The part a job simulated (its ``part.*`` overrides included), from its summary."""
-    return part_from_dict(doc["config"]["part_spec"])
+    return part_from_record(doc["config"]["part_spec"])
+
+
+# a sweep over one of these writes success / F_max / outcomes against it
+SWEEP_FIGURES = {
+    "misalignment_sd_mm": "success_vs_perception_error.png",
+    "k_trans": "outcomes_vs_stiffness.png",
+}
 
 
 def aggregate_sweep(sweep_dir: Path) -> Path | None:
@@ -108,6 +122,10 @@ def aggregate_sweep(sweep_dir: Path) -> Path | None:
     for j in jobs:
         doc = json.loads((j / "summary.json").read_text())
         s = summarise(doc["trials"])  # from the per-trial rows: one definition of every column
+        # the swept perception error and stiffness, as configured (for the sweep figures)
+        s["misalignment_sd_mm"] = doc["config"]["misalignment_mm"]
+        s["k_trans"] = doc["config"]["controller"]["k_trans"]
+        s["guard_N"] = load_robot(doc["config"]["robots"][1]).collision_force_N
         sums.append(s)
         f = j / "aligned_force.npy"
         if f.is_file():
@@ -119,6 +137,10 @@ def aggregate_sweep(sweep_dir: Path) -> Path | None:
     path = write_table(Path(sweep_dir), sums)
     if groups:
         plot_forces(Path(sweep_dir) / "contact_force.png", groups)
+    for key, name in SWEEP_FIGURES.items():
+        # swept within one scheme (k_trans differs between schemes anyway)
+        if any(len({s[key] for s in sums if s["controller"] == c}) > 1 for c in CONTROLLERS):
+            plot_success_vs(Path(sweep_dir) / name, sums, key)
     if len({s["overtravel_mm"] for s in sums}) > 1:
         part = _job_part(json.loads((jobs[0] / "summary.json").read_text()))
         plot_overtravel(Path(sweep_dir) / "fmax_vs_overtravel.png", sums, part)
