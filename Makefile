@@ -10,12 +10,12 @@ STAMP := $(VENV)/.snapfit-installed
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
-	# The CPU wheel first: the package pins the same version, so the resolve
+	# The CPU wheel first: it satisfies the package's torch range, so the resolve
 	# below can never pull a CUDA build.
 	$(BIN)/pip install -q torch==2.13.0
 
 $(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/pip install -q -e '.[dev]'
+	$(BIN)/pip install -q -e '.[all,dev]'
 	touch $(STAMP)
 
 install: $(STAMP)

@@ -15,6 +15,7 @@ from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from snapfit.errors import SnapfitError
+from snapfit.extras import from_import_error, launcher_hint
 from snapfit.schemas import register
 from snapfit.structured import check
 
@@ -65,6 +66,9 @@ def check_overrides(config: str, overrides: list[str]) -> DictConfig:
     except SnapfitError as e:
         raise SnapfitError(f"bad override for `{config}`: {e}") from None
     except (HydraException, OmegaConfBaseException, ValueError) as e:
+        hint = launcher_hint(str(e))
+        if hint:
+            raise SnapfitError(f"`{config}`: {hint}") from None
         raise SnapfitError(f"bad override for `{config}`: {_one_line(e)}") from None
     finally:
         GlobalHydra.instance().clear()
@@ -89,10 +93,22 @@ def guarded(fn: Callable[[DictConfig], Any], cfg: DictConfig) -> Any:
         fail(_one_line(e))
     except KeyboardInterrupt:
         fail("interrupted")
+    except ModuleNotFoundError as e:
+        _fail_missing_extra(e)
     except OSError as e:
         # the last net for file errors a command did not name itself (a full disk,
         # a file size limit, a vanished mount): one line naming the file
         fail(_os_error(e))
+
+
+def _fail_missing_extra(e: ModuleNotFoundError) -> None:
+    """A module an optional extra provides: one line naming the extra; anything else
+    is a broken install and keeps its traceback."""
+    name = sys.argv[0].removeprefix("snapfit ") if sys.argv else "this command"
+    err = from_import_error(f"`snapfit {name}`", e)
+    if err is None:
+        raise e
+    fail(str(err))
 
 
 def _os_error(e: OSError) -> str:
@@ -108,13 +124,16 @@ def run_command(name: str, config: str, resolve: Callable[[], Callable], argv: l
         except SnapfitError as e:
             fail(str(e))
     register(config)
-    fn = resolve()
+    sys.argv = [f"snapfit {name}", *argv]
+    try:
+        fn = resolve()
+    except ModuleNotFoundError as e:  # the command's module imports an extra's package
+        _fail_missing_extra(e)
 
     @hydra.main(config_path="pkg://snapfit.conf", config_name=config, version_base="1.3")
     def app(cfg: DictConfig) -> Any:
         return guarded(fn, cfg)
 
-    sys.argv = [f"snapfit {name}", *argv]
     app()
 
 

@@ -10,6 +10,7 @@ multi-line error.
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import sys
 from dataclasses import dataclass
 
@@ -22,11 +23,15 @@ class Command:
     target: str  # "module:function" taking the composed DictConfig
     config: str  # primary config name in snapfit/conf
     help: str
+    needs: tuple[str, ...] = ()  # modules of optional extras (snapfit.extras) it cannot run without
 
 
 COMMANDS: dict[str, Command] = {
     "synth": Command(
-        "snapfit.synth.shards:main", "synth", "synthesise a dataset with MuJoCo physics"
+        "snapfit.synth.shards:main",
+        "synth",
+        "synthesise a dataset with MuJoCo physics",
+        needs=("mujoco",),
     ),
     "validate": Command(
         "snapfit.dataset.validate:main", "validate", "check a dataset against the snapfit/1 format"
@@ -71,10 +76,20 @@ COMMANDS: dict[str, Command] = {
         "snapfit.benchmarks.aggregate:main", "bench_aggregate", "rebuild tables from a sweep dir"
     ),
     "closedloop": Command(
-        "snapfit.closedloop.app:main", "closedloop", "bimanual DS + VIC insertion, detector in loop"
+        "snapfit.closedloop.app:main",
+        "closedloop",
+        "bimanual DS + VIC insertion, detector in loop",
+        needs=("mujoco",),
     ),
-    "viz": Command("snapfit.viz.app:main", "viz", "rerun recordings of trials and episodes"),
-    "demo": Command("snapfit.demo:main", "demo", "the main job: run the whole pipeline end to end"),
+    "viz": Command(
+        "snapfit.viz.app:main", "viz", "rerun recordings of trials and episodes", needs=("rerun",)
+    ),
+    "demo": Command(
+        "snapfit.demo:main",
+        "demo",
+        "the main job: run the whole pipeline end to end",
+        needs=("mujoco", "rerun"),
+    ),
 }
 
 
@@ -91,6 +106,17 @@ def usage() -> str:
         "`snapfit <command> --help` shows a command's config; `-m a=1,2` sweeps (hydra multirun).",
     ]
     return "\n".join(lines)
+
+
+def missing_module(modules: tuple[str, ...]) -> str | None:
+    """The first of ``modules`` that cannot be imported (found, not imported: cheap)."""
+    for m in modules:
+        try:
+            if importlib.util.find_spec(m) is None:
+                return m
+        except (ImportError, ValueError):
+            return m
+    return None
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -115,9 +141,15 @@ def _main(argv: list[str] | None) -> None:
             f"snapfit: unknown command {name!r}; run `snapfit --help` for the list", file=sys.stderr
         )
         sys.exit(EXIT_USAGE)
+    cmd = COMMANDS[name]
+    missing = missing_module(cmd.needs)
+    if missing:  # before hydra, torch or any work: one line naming the extra
+        from snapfit.extras import missing_extra
+
+        print(f"snapfit: {missing_extra(f'`snapfit {name}`', missing)}", file=sys.stderr)
+        sys.exit(EXIT_USAGE)
     from snapfit.app import run_command
 
-    cmd = COMMANDS[name]
     module, func = cmd.target.split(":")
     run_command(name, cmd.config, lambda: getattr(importlib.import_module(module), func), rest)
 
