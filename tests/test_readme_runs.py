@@ -307,8 +307,8 @@ def check_plot(ws: Workspace, r: Run) -> None:
 def check_train(ws: Workspace, r: Run) -> None:
     out = ws.root / r.args["out"]
     files(out, "metrics.json", "checkpoint/config.json", "checkpoint/normalizer.json")
-    state = {"svm": "checkpoint/*.npz", "threshold": "checkpoint/threshold.json"}
-    files(out, state.get(r.args.get("model", ""), "checkpoint/weights.pt"))
+    state = {"threshold": "checkpoint/threshold.json"}
+    files(out, state.get(r.args.get("model", ""), "checkpoint/model.safetensors"))
 
 
 def check_bench(ws: Workspace, r: Run) -> None:

@@ -8,7 +8,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
@@ -58,8 +57,8 @@ def test_train_then_eval(fixture_ds: Path, tmp_path: Path) -> None:
     assert det.window == 24 and det.channels[0] == "joint_vel_0"
     assert sorted(p.name for p in (out / "checkpoint").iterdir()) == [
         "config.json",
+        "model.safetensors",
         "normalizer.json",
-        "weights.pt",
     ]
     ev = tmp_path / "ev.json"
     r = snapfit("eval", f"checkpoint={out / 'checkpoint'}", f"dataset={fixture_ds}", f"out={ev}")
@@ -95,11 +94,12 @@ def test_same_seed_same_metrics(fixture_ds: Path, tmp_path: Path) -> None:
     }
     a, b = run(cfg, tmp_path / "a"), run(cfg, tmp_path / "b")
     assert a["window"] == b["window"]
-    assert (tmp_path / "a/checkpoint/svm.npz").read_bytes() == (
-        tmp_path / "b/checkpoint/svm.npz"
+    assert (tmp_path / "a/checkpoint/model.safetensors").read_bytes() == (
+        tmp_path / "b/checkpoint/model.safetensors"
     ).read_bytes()
-    with np.load(tmp_path / "a/checkpoint/svm.npz", allow_pickle=False) as z:
-        assert z["sv"].ndim == 2
+    from safetensors.numpy import load_file
+
+    assert load_file(tmp_path / "a/checkpoint/model.safetensors")["sv"].ndim == 2
 
 
 def test_user_errors_are_one_line(fixture_ds: Path, tmp_path: Path) -> None:
@@ -125,7 +125,16 @@ def test_tampered_weights_are_refused(fixture_ds: Path, tmp_path: Path) -> None:
         "train": {"epochs": 1, "progress": False},
     }
     run(cfg, tmp_path / "r")
-    # a pickle that would run code on load: weights_only=True must refuse it
-    (tmp_path / "r/checkpoint/weights.pt").write_bytes(pickle.dumps(os.system, protocol=2))
+    ck = tmp_path / "r/checkpoint"
+    weights = (ck / "model.safetensors").read_bytes()
+    (ck / "model.safetensors").write_bytes(weights[: len(weights) // 2])  # truncated
     with pytest.raises(SnapfitError, match="cannot load weights"):
-        M.load(tmp_path / "r/checkpoint")
+        M.load(ck)
+    # an old-format (snapfit-model/1) checkpoint whose weights.pt is a pickle that would
+    # run code on load: weights_only=True must refuse it
+    (ck / "model.safetensors").unlink()
+    cfg_json = json.loads((ck / "config.json").read_text())
+    (ck / "config.json").write_text(json.dumps({**cfg_json, "format": "snapfit-model/1"}))
+    (ck / "weights.pt").write_bytes(pickle.dumps(os.system, protocol=2))
+    with pytest.raises(SnapfitError, match="cannot load weights"):
+        M.load(ck)

@@ -12,6 +12,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from snapfit.dataset.atomic import sha256_file
 from snapfit.dataset.layout import INFO_JSON
 from snapfit.dataset.layout import info_path as layout_info_path
 from snapfit.dataset.lock import reader_lock
@@ -43,6 +44,7 @@ class Dataset:
         with reader_lock(self.path):
             self.info: dict[str, Any] = read_info(self.path)
             self._trials = self._read_trials()
+            self.info_sha256 = sha256_file(info_path)  # the same generation as self.info
         self.channels: list[Channel] = channels_from_table(self.info["channels"])
         self.sample_rate_hz = float(self.info["sample_rate_hz"])
         # Open files keep their footer (~1 MB for hundreds of row groups) in memory:
@@ -57,6 +59,16 @@ class Dataset:
 
     def __len__(self) -> int:
         return int(self.info["counts"]["trials"])
+
+    def fingerprint(self) -> dict[str, Any]:
+        """What identifies this dataset wherever it lies (a checkpoint records it instead
+        of a path): its directory name, the sha256 of its meta/info.json (which holds
+        every data file's sha256) and its trial count."""
+        return {
+            "name": self.path.resolve().name,
+            "info_sha256": self.info_sha256,
+            "trials": len(self),
+        }
 
     def _read_trials(self) -> pa.Table:
         path = self.path / "meta" / "trials.parquet"

@@ -17,7 +17,7 @@ from typing import Any
 
 from snapfit.dataset.atomic import read_json
 from snapfit.errors import SnapfitError
-from snapfit.models.base import CHECKPOINT_FORMAT, Detector, TorchDetector, TrainConfig
+from snapfit.models.base import CHECKPOINT_FORMATS, Detector, TorchDetector, TrainConfig
 from snapfit.models.cnn1d import CNN1D
 from snapfit.models.rrnn import RRNN
 from snapfit.models.snapnet import SnapNet, SnapNetNoAttention, SnapNetNoCNN, SnapNetNoGRU
@@ -61,7 +61,14 @@ def load(checkpoint_dir: str | Path) -> Detector:
     """A detector from a checkpoint written by ``Detector.save`` (or a train out dir)."""
     d = checkpoint_path(checkpoint_dir)
     cfg_path = d / "config.json"
-    cfg = read_json(cfg_path, "model checkpoint", CHECKPOINT_FORMAT)
+    cfg = read_json(cfg_path, "model checkpoint")
+    if not isinstance(cfg, dict) or cfg.get("format") not in CHECKPOINT_FORMATS:
+        found = cfg.get("format") if isinstance(cfg, dict) else None
+        raise SnapfitError(
+            f"unknown model checkpoint format {found!r} (expected one of "
+            f"{', '.join(CHECKPOINT_FORMATS)})",
+            cfg_path,
+        )
     if cfg.get("name") not in REGISTRY:
         raise SnapfitError(f"checkpoint of unknown model {cfg.get('name')!r}", cfg_path)
     return REGISTRY[cfg["name"]].from_config(cfg, d)

@@ -26,7 +26,12 @@ from snapfit.models.calibration import sweep_threshold
 from snapfit.models.config import TrainConfig  # noqa: F401  (defined there, re-exported)
 from snapfit.models.focal import focal_loss
 
-CHECKPOINT_FORMAT = "snapfit-model/1"
+CHECKPOINT_FORMAT = "snapfit-model/2"
+#: formats ``snapfit.models.load`` reads: /1 kept its torch weights in ``weights.pt``
+#: (read with ``weights_only=True``), /2 keeps every array in ``model.safetensors``
+CHECKPOINT_FORMATS = ("snapfit-model/1", CHECKPOINT_FORMAT)
+WEIGHTS = "model.safetensors"  # no pickle: a header of names/dtypes/shapes, then raw bytes
+LEGACY_WEIGHTS = "weights.pt"
 
 
 def focal_loss_np(p: np.ndarray, y: np.ndarray, alpha: float, gamma: float) -> float:
@@ -157,7 +162,8 @@ class Detector(ABC):
         }
 
     def save(self, d: str | Path) -> Path:
-        """Write config.json, normalizer.json and the model's weights into ``d``."""
+        """Write config.json, normalizer.json and the model's arrays (model.safetensors)
+        into ``d``: nothing in a checkpoint is a pickle."""
         d = Path(d)
         d.mkdir(parents=True, exist_ok=True)
         if self.normalizer is None:
@@ -291,13 +297,30 @@ class TorchDetector(Detector):
         return torch.sigmoid(logits).double().numpy()
 
     def _save_state(self, d: Path) -> None:
-        torch.save(self.module.state_dict(), d / "weights.pt")
+        from safetensors.torch import save_file
+
+        # contiguous copies: safetensors refuses views and tensors that share storage
+        state = {k: v.detach().contiguous().clone() for k, v in self.module.state_dict().items()}
+        save_file(state, d / WEIGHTS, metadata={"format": "pt", "model": self.name})
 
     def _load_state(self, d: Path) -> None:
         self.module = self.build()
         try:
-            state = torch.load(d / "weights.pt", map_location="cpu", weights_only=True)
-            self.module.load_state_dict(state)
+            self.module.load_state_dict(_read_torch_state(d))
         except (OSError, RuntimeError, KeyError, EOFError, pickle.UnpicklingError) as e:
             raise SnapfitError(f"cannot load weights ({str(e).splitlines()[0]})", d) from None
         self.module.eval()
+
+
+def _read_torch_state(d: Path) -> dict[str, torch.Tensor]:
+    """``model.safetensors``, or a snapfit-model/1 checkpoint's ``weights.pt``."""
+    from safetensors import SafetensorError
+    from safetensors.torch import load_file
+
+    if (d / WEIGHTS).is_file() or not (d / LEGACY_WEIGHTS).is_file():
+        try:
+            return load_file(d / WEIGHTS, device="cpu")
+        except SafetensorError as e:  # truncated or not a safetensors file
+            raise RuntimeError(f"{WEIGHTS}: {e}") from None
+    # the old format: weights_only refuses any pickle that would build other objects
+    return torch.load(d / LEGACY_WEIGHTS, map_location="cpu", weights_only=True)

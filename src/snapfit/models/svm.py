@@ -13,9 +13,9 @@ class_weight="balanced")`` is fitted on at most ``max_train`` training windows
 
 The probability is ``sigmoid(decision_function)``; the threshold is calibrated on
 validation like every other model. The checkpoint stores the support vectors,
-dual coefficients, intercept and gamma as plain arrays (``.npz`` loaded with
-``allow_pickle=False``), and scoring is done by our own numpy RBF expansion, so
-nothing is ever unpickled.
+dual coefficients, intercept and gamma as plain arrays in ``model.safetensors``
+(snapfit-model/1 checkpoints: ``svm.npz``, loaded with ``allow_pickle=False``), and
+scoring is done by our own numpy RBF expansion, so nothing is ever unpickled.
 """
 
 from __future__ import annotations
@@ -27,10 +27,11 @@ import numpy as np
 
 from snapfit.errors import SnapfitError
 from snapfit.loaders.windows import WindowSet
-from snapfit.models.base import Detector, TrainConfig
+from snapfit.models.base import WEIGHTS, Detector, TrainConfig
 from snapfit.models.config import SVMParams, hparam_defaults
 
 N_FEATURES = 14
+LEGACY_STATE = "svm.npz"  # the snapfit-model/1 state file
 
 
 def window_features(z: np.ndarray) -> np.ndarray:
@@ -128,21 +129,31 @@ class SVMDetector(Detector):
         return 1.0 / (1.0 + np.exp(-self.decision(z)))
 
     def _save_state(self, d: Path) -> None:
-        np.savez(
-            d / "svm.npz",
-            sv=self.sv,
-            dual=self.dual,
-            intercept=np.float64(self.intercept),
-            gamma=np.float64(self.gamma),
-            f_mean=self.f_mean,
-            f_std=self.f_std,
-        )
+        from safetensors.numpy import save_file
+
+        arrays = {
+            "sv": self.sv,
+            "dual": self.dual,
+            "intercept": np.array([self.intercept]),
+            "gamma": np.array([self.gamma]),
+            "f_mean": self.f_mean,
+            "f_std": self.f_std,
+        }
+        save_file({k: np.ascontiguousarray(v, np.float64) for k, v in arrays.items()}, d / WEIGHTS)
 
     def _load_state(self, d: Path) -> None:
+        from safetensors import SafetensorError
+        from safetensors.numpy import load_file
+
         try:
-            with np.load(d / "svm.npz", allow_pickle=False) as a:
-                self.sv, self.dual = a["sv"], a["dual"]
-                self.intercept, self.gamma = float(a["intercept"]), float(a["gamma"])
-                self.f_mean, self.f_std = a["f_mean"], a["f_std"]
-        except (OSError, KeyError, ValueError) as e:
+            if (d / WEIGHTS).is_file() or not (d / LEGACY_STATE).is_file():
+                a = load_file(d / WEIGHTS)
+            else:  # snapfit-model/1
+                with np.load(d / LEGACY_STATE, allow_pickle=False) as z:
+                    a = {k: z[k] for k in z.files}
+            self.sv, self.dual = a["sv"], a["dual"]
+            self.intercept = float(np.ravel(a["intercept"])[0])
+            self.gamma = float(np.ravel(a["gamma"])[0])
+            self.f_mean, self.f_std = a["f_mean"], a["f_std"]
+        except (OSError, KeyError, ValueError, SafetensorError) as e:
             raise SnapfitError(f"cannot load svm state ({e})", d) from None

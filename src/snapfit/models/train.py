@@ -90,7 +90,8 @@ def run(cfg: Any, out_dir: Path) -> dict[str, Any]:
     det.meta.update(
         modality=prep["modality"],
         protocol=vars(prep["protocol"]),
-        dataset=str(prep["dataset"].path),
+        # by fingerprint, not path: a run's dataset often lies in a temporary directory
+        dataset=prep["dataset"].fingerprint(),
     )
     t1 = time.perf_counter()
     history = det.fit(sets["train"], sets["val"], tcfg, test=sets["test"])
