@@ -44,9 +44,14 @@ COMMANDS: dict[str, Command] = {
     "info": Command("snapfit.dataset.summary:main", "info", "summarise a dataset's trials"),
     "plot": Command("snapfit.dataset.plots:main", "plot", "PNG grids of snap signatures per part"),
     "ingest": Command(
-        "snapfit.dataset.ingest:main", "ingest", "ROS 2 MCAP / CSV / Parquet -> dataset"
+        # lerobot= is read there; every other input goes on to snapfit.dataset.ingest:main
+        "snapfit.dataset.ingest_lerobot:main",
+        "ingest",
+        "ROS 2 MCAP / CSV / Parquet / LeRobot v3 -> dataset",
     ),
-    "export": Command("snapfit.dataset.export:main", "export", "dataset trials -> ROS 2 MCAP"),
+    "export": Command(
+        "snapfit.dataset.export:main", "export", "dataset trials -> ROS 2 MCAP / LeRobot v3"
+    ),
     "label propose": Command(
         "snapfit.dataset.labels:propose_main",
         "label_propose",

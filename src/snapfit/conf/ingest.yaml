@@ -8,6 +8,7 @@ mcap: null
 csv: null
 parquet: null
 out: ???                 # dataset directory (created, or appended to)
+lerobot: null            # or: a LeRobot v3.0 dataset directory (snapfit/dataset/ingest_lerobot.py)
 
 mapping_file: null       # a mapping YAML of your own instead of the group (same format)
 labels: null             # sidecar label file (CSV/JSON: trial, onset_s, source); overrides topic labels

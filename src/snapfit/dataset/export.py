@@ -1,4 +1,7 @@
-"""``snapfit export dataset=DIR trial=ID|[IDS]|all out=FILE.mcap``: trials -> ROS 2 messages.
+"""``snapfit export dataset=DIR [trial=ID|[IDS]|all] out=...``: trials -> another format.
+
+``format=mcap`` (the default, ``out=FILE.mcap``): ROS 2 messages, below.
+``format=lerobot`` (``out=DIR``): a LeRobot v3.0 dataset (``dataset/export_lerobot.py``).
 
 The reverse of an ingest mapping (default ``paper_fr3``): every stream of the
 mapping whose channels the dataset has becomes a topic of its ROS type
@@ -24,8 +27,7 @@ from typing import Any
 from omegaconf import DictConfig, ListConfig
 
 from snapfit.dataset.atomic import replace_into, temp_sibling
-from snapfit.dataset.guard import check_integrity, check_out_file
-from snapfit.dataset.ingest_mcap import TRIAL_META, McapOut, header
+from snapfit.dataset.guard import check_integrity, check_out_dir, check_out_file
 from snapfit.dataset.mapping import EventSpec, Expr, Mapping, StreamSpec, mapping_from_cfg
 from snapfit.dataset.reader import Dataset
 from snapfit.dataset.schema import META_FIELDS, SAMPLE_RATE_HZ
@@ -64,6 +66,7 @@ def message_builder(
     zero_paths = [a.path for c in specs if c.expr.kind == "norm" for a in c.expr.args[1:]]
 
     fill = None if stream.encoding == "json" else math.nan  # JSON has no NaN
+    from snapfit.dataset.ingest_mcap import header  # mcap: the [ingest] extra
 
     def build(values: dict[str, float], t_ns: int) -> dict[str, Any]:
         msg: dict[str, Any] = {}
@@ -114,6 +117,8 @@ def export_trials(
     start_time_s: float = 1.7e9,
     gap_s: float = 1.0,
 ) -> dict[str, Any]:
+    from snapfit.dataset.ingest_mcap import TRIAL_META, McapOut  # mcap: the [ingest] extra
+
     streams = [s for s in mapping.streams if any(c.name in ds.channel_names for c in s.channels)]
     if not streams:
         raise SnapfitError(
@@ -186,7 +191,15 @@ def _trial_ids(ds: Dataset, trial: Any) -> list[int]:
     return ids
 
 
+FORMATS = ("mcap", "lerobot")
+
+
 def main(cfg: DictConfig) -> None:
+    fmt = str(cfg.format)
+    if fmt not in FORMATS:
+        raise SnapfitError(f"format must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    if fmt == "lerobot":
+        return lerobot_main(cfg)
     out = Path(cfg.out)
     if out.suffix != ".mcap":
         raise SnapfitError("the output must be a .mcap file", out)
@@ -202,4 +215,19 @@ def main(cfg: DictConfig) -> None:
         f"topics {', '.join(r['topics'])}"
         + (f", labels {mapping.labels.topic}" if mapping.labels else "")
         + (f", trials {mapping.trials.topic}" if mapping.trials else "")
+    )
+
+
+def lerobot_main(cfg: DictConfig) -> None:
+    from snapfit.dataset.export_lerobot import export_lerobot
+
+    out = Path(cfg.out)
+    check_out_dir(out)
+    check_integrity(cfg.dataset)
+    ds = Dataset(cfg.dataset)
+    ids = _trial_ids(ds, cfg.trial)
+    r = export_lerobot(ds, ids, out)
+    print(
+        f"exported {r['episodes']} trial(s) as LeRobot v3.0 episodes ({r['frames']} frames at "
+        f"{SAMPLE_RATE_HZ:g} fps, {r['tasks']} task(s)) to {out}"
     )
