@@ -122,7 +122,7 @@ def test_library_imports_without_extras(tmp_path: Path) -> None:
     )
     assert r.returncode == 0, r.stderr
     names = r.stdout.split()
-    assert "snapnet" in names
+    assert "minirocket" in names and "snapnet" in names  # registered; aeon loads at fit
 
 
 def test_a_command_needing_an_extra_names_it_in_one_line(tmp_path: Path) -> None:
@@ -150,3 +150,27 @@ def test_a_missing_launcher_plugin_names_the_slurm_extra(tmp_path: Path) -> None
         "snapfit: `bench`: hydra/launcher=submitit_slurm needs its hydra plugin: "
         "pip install 'snapfit[slurm]'"
     ]
+
+
+def test_minirocket_without_aeon_names_the_tsc_extra(tmp_path: Path) -> None:
+    sys.path.insert(0, str(ROOT / "tests"))
+    from snapfit.dataset import write_dataset
+    from trialgen import channels, fixture_trials
+
+    write_dataset(tmp_path / "ds", fixture_trials(24), channels())
+    args = [
+        "train",
+        f"dataset={tmp_path / 'ds'}",
+        f"out={tmp_path / 'run'}",
+        "model=minirocket",
+        "protocol.window=24",
+        "protocol.transient_s=0.12",
+        "protocol.pre_s=0.02",
+        "train.progress=false",
+    ]
+    r = _run(f"from snapfit.cli import main\nmain({args!r})\n", tmp_path)
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.strip().splitlines() == [
+        "snapfit: model 'minirocket' needs aeon, which is not installed: pip install 'snapfit[tsc]'"
+    ]
+    assert not (tmp_path / "run").exists()

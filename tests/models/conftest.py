@@ -21,6 +21,7 @@ SMALL = {
     "rrnn": {"width": 16, "layers": 2, "head": 16},
     "svm": {},
     "threshold": {},
+    "minirocket": {"n_kernels": 840},
 }
 T = 24
 PROTO = Protocol(window=T, pre_s=0.02, transient_s=0.12, pos_stride=2, neg_per_trial=20)

@@ -26,6 +26,7 @@ def test_registry_has_every_paper_model() -> None:
         "svm",
         "rrnn",
         "threshold",
+        "minirocket",
     }
     assert set(SMALL) == set(ALL)
 

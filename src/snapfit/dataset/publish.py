@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import gzip
+import io
 import os
 import re
 import tarfile
@@ -13,6 +14,7 @@ from typing import Any
 import yaml
 
 from snapfit.dataset.atomic import sha256_file
+from snapfit.dataset.card import CARD, card_text
 from snapfit.dataset.journal import JOURNAL
 from snapfit.dataset.layout import DOWNLOAD_MARKER as MARKER
 from snapfit.dataset.lock import LOCK_NAME
@@ -50,7 +52,10 @@ def publish(
     holds the bare file name, which ``fetch`` refuses until it is made a real URL."""
     _check_name(name, version)
     src = Path(dataset)
-    validate(src)
+    info = validate(src)
+    # the card at the archive's root: a regular file (a hub shows it), with this name,
+    # license and description; the dataset's own symlink to meta/README.md is left out
+    card = card_text(info, name=name, license=license, description=description).encode()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     fname = f"{name}-v{version}.tar.gz"
@@ -62,7 +67,7 @@ def publish(
         tarfile.open(fileobj=gz, mode="w", format=tarfile.PAX_FORMAT) as tar,
     ):
         skip = {MARKER, LOCK_NAME, JOURNAL}  # per-machine state, not dataset content
-        paths = sorted(p for p in src.rglob("*") if p.name not in skip)
+        paths = sorted(p for p in src.rglob("*") if p.name not in skip and p != src / CARD)
         for p in [src, *paths]:
             if p.name.endswith(".partial"):
                 continue
@@ -77,6 +82,10 @@ def publish(
                     tar.addfile(ti, f)
             else:
                 tar.addfile(ti)
+            if p == src:
+                ci = tarfile.TarInfo(str(PurePosixPath(name, CARD)))
+                ci.size, ci.mode = len(card), 0o644
+                tar.addfile(ci, io.BytesIO(card))
     size, digest = tmp.stat().st_size, sha256_file(tmp)
     os.replace(tmp, target)
     return {

@@ -3,8 +3,8 @@
 Commit protocol (the reason ``meta`` is a symlink):
 1. new data files are written under hidden temp names, then renamed to new,
    never-reused names ``data/chunk-XXX/file-XXX.parquet`` (old files are never touched);
-2. the complete new metadata (``trials.parquet`` + ``info.json``) is written into
-   a fresh ``.meta-<generation>/`` directory;
+2. the complete new metadata (``trials.parquet``, the card ``README.md``, then
+   ``info.json``) is written into a fresh ``.meta-<generation>/`` directory;
 3. ``meta`` is switched to it with one atomic ``rename(2)`` of a symlink.
 Before step 3 the directory either has no ``meta`` (a new dataset: it does not
 validate) or still has the old, complete metadata (an append: the old trials
@@ -31,7 +31,14 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from snapfit import __version__
-from snapfit.dataset.atomic import fsync_dir, sha256_file, temp_sibling, write_json_atomic
+from snapfit.dataset.atomic import (
+    fsync_dir,
+    sha256_file,
+    temp_sibling,
+    write_json_atomic,
+    write_text_atomic,
+)
+from snapfit.dataset.card import CARD, card_text, link_root_card
 from snapfit.dataset.journal import JOURNAL, is_staging_name, journal_files
 from snapfit.dataset.lock import LOCK_NAME, writer_lock
 from snapfit.dataset.schema import (
@@ -403,6 +410,8 @@ def write_meta(
     meta_dir.mkdir(parents=True)
     pq.write_table(trials, meta_dir / "trials.parquet", **PARQUET_OPTIONS)
     info = _info(root, trials, meta_dir, channels, files, provenance, split_seed, generation)
+    # the dataset card, generated from info.json: before info.json, which is written last
+    write_text_atomic(meta_dir / CARD, card_text(info))
     write_json_atomic(meta_dir / "info.json", info)
     fsync_dir(meta_dir)
     return meta_dir, info
@@ -469,6 +478,7 @@ def switch_meta(root: Path, meta_dir: Path) -> None:
     os.symlink(meta_dir.name, tmp)
     os.replace(tmp, link)  # the commit point
     fsync_dir(root)
+    link_root_card(root)  # README.md -> meta/README.md (once; it follows every switch)
     if old_target is not None and old_target != meta_dir.resolve():
         shutil.rmtree(old_target, ignore_errors=True)
 

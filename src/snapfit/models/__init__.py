@@ -19,6 +19,7 @@ from snapfit.dataset.atomic import read_json
 from snapfit.errors import SnapfitError
 from snapfit.models.base import CHECKPOINT_FORMATS, Detector, TorchDetector, TrainConfig
 from snapfit.models.cnn1d import CNN1D
+from snapfit.models.minirocket import MiniRocketDetector
 from snapfit.models.rrnn import RRNN
 from snapfit.models.snapnet import SnapNet, SnapNetNoAttention, SnapNetNoCNN, SnapNetNoGRU
 from snapfit.models.streaming import StepResult, StreamingDetector
@@ -33,7 +34,16 @@ def register(cls: type[Detector]) -> type[Detector]:
     return cls
 
 
-_ZOO = (CNN1D, SnapNet, SnapNetNoAttention, SnapNetNoGRU, SnapNetNoCNN, SVMDetector, RRNN)
+_ZOO = (
+    CNN1D,
+    SnapNet,
+    SnapNetNoAttention,
+    SnapNetNoGRU,
+    SnapNetNoCNN,
+    SVMDetector,
+    RRNN,
+    MiniRocketDetector,
+)
 for _cls in (*_ZOO, ThresholdDetector):
     register(_cls)
 

@@ -168,18 +168,49 @@ class SVMParams:
         _check_model(self)
 
 
+@dataclass
+class MiniRocketParams:
+    """MiniRocket (Dempster et al. 2021): aeon's transform + a linear classifier."""
+
+    name: str = MISSING
+    n_kernels: int = 10_000  # the MiniRocket paper's default (rounded down to 84 x 119)
+    max_dilations: int = 32  # the MiniRocket paper's default
+    classifier: str = "ridge"  # ridge (RidgeClassifierCV, the paper's) | logistic
+    # RidgeClassifierCV's alphas: the MiniRocket paper's np.logspace(-3, 3, 10)
+    alphas: list[float] = dataclasses.field(
+        default_factory=lambda: [10.0 ** (-3 + 6 * i / 9) for i in range(10)]
+    )
+    C: float = 1.0  # classifier=logistic: inverse regularisation strength (sklearn default)
+    max_train: int = 6000  # N x n_kernels float64 features in memory (480 MB at 6000)
+
+    def __post_init__(self) -> None:
+        if self.classifier not in ("ridge", "logistic"):
+            raise SnapfitError(
+                f"model.classifier must be ridge or logistic, got {self.classifier!r}"
+            )
+        if not self.C > 0 or not self.alphas or min(self.alphas) <= 0:
+            raise SnapfitError("model.C and every model.alphas must be > 0")
+        _check_model(self)
+
+
 # conf/model/<option>.yaml -> its schema (registered as model/<schema name> by snapfit.schemas)
 MODEL_PARAMS: dict[str, type] = {
     "cnn1d_schema": CNN1DParams,
     "snapnet_schema": SnapNetParams,
     "rrnn_schema": RRNNParams,
     "svm_schema": SVMParams,
+    "minirocket_schema": MiniRocketParams,
 }
 
 
 def hparam_defaults(cls: type) -> dict[str, Any]:
     """A model class's ``defaults``: its dataclass's fields but the name."""
-    return {f.name: f.default for f in dataclasses.fields(cls) if f.name != "name"}
+
+    def default(f: dataclasses.Field) -> Any:
+        no_value = f.default is dataclasses.MISSING and f.default_factory is not dataclasses.MISSING
+        return f.default_factory() if no_value else f.default
+
+    return {f.name: default(f) for f in dataclasses.fields(cls) if f.name != "name"}
 
 
 def store() -> None:

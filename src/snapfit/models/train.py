@@ -16,7 +16,7 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from snapfit.dataset.atomic import replace_dir, write_json_atomic
+from snapfit.dataset.atomic import replace_dir, replace_into, temp_sibling, to_json
 from snapfit.dataset.guard import check_out_dir
 from snapfit.errors import SnapfitError
 from snapfit.loaders import Protocol, SplitSpec, build_windows, split_trials
@@ -142,19 +142,21 @@ def operating_point(det: Any, val: Any, event_cfg: Any, rate_hz: float) -> dict[
 
 
 def _write_results(det: Any, result: dict[str, Any], out_dir: Path) -> None:
-    """checkpoint/ then metrics.json; a failed write (full disk, file size limit)
-    removes its temp files and says so in one line."""
+    """checkpoint/ and metrics.json, both written in full under temp names before either
+    is renamed into place: a failed write (full disk, file size limit) leaves neither and
+    no temp file, and says so in one line."""
     tmp_ck = out_dir / f".checkpoint.tmp-{os.getpid()}"
+    tmp_metrics = temp_sibling(out_dir / "metrics.json")
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
         shutil.rmtree(tmp_ck, ignore_errors=True)
         det.save(tmp_ck)
+        tmp_metrics.write_text(to_json(result))
         replace_dir(tmp_ck, out_dir / "checkpoint")
-        write_json_atomic(out_dir / "metrics.json", result)
-    except (OSError, RuntimeError) as e:  # torch.save reports a short write as RuntimeError
+        replace_into(tmp_metrics, out_dir / "metrics.json")
+    except (OSError, RuntimeError) as e:  # torch/safetensors report a short write as either
         shutil.rmtree(tmp_ck, ignore_errors=True)
-        for p in out_dir.glob(".metrics.json.tmp-*"):
-            p.unlink(missing_ok=True)
+        tmp_metrics.unlink(missing_ok=True)
         why = getattr(e, "strerror", None) or (str(e).strip().splitlines() or ["?"])[0]
         raise SnapfitError(
             f"cannot write the results (disk full or file size limit? {why})", out_dir
