@@ -1,8 +1,9 @@
 """``python -m snapfit.benchmarks.speed models [--dataset DIR] [--steps N]``
 
 On ONE CPU thread: per-step streaming latency (p50/p99) and batch throughput of
-snapnet, cnn1d, rrnn and svm, training time per epoch on the dataset's training
-split, and how long windowing the dataset takes. Printed, never asserted.
+snapnet, cnn1d, rrnn, svm and minirocket (the [tsc] extra), training time per epoch on
+the dataset's training split, and how long windowing the dataset takes. Printed, never
+asserted.
 """
 
 from __future__ import annotations
@@ -17,7 +18,19 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-MODELS = ("snapnet", "cnn1d", "rrnn", "svm")
+MODELS = ("snapnet", "cnn1d", "rrnn", "svm", "minirocket")
+
+
+def n_parameters(det) -> int:
+    """Fitted numbers a model scores with: torch parameters, the SVM's support-vector
+    coordinates, MiniRocket's classifier weights (its transform's biases on top)."""
+    if getattr(det, "module", None) is not None:
+        return sum(p.numel() for p in det.module.parameters())
+    if hasattr(det, "sv"):
+        return det.sv.size
+    if hasattr(det, "rocket"):
+        return det.w.size + 1 + det.rocket.parameters[-1].size
+    return 0
 DEFAULT_DATASETS = ("/tmp/snapfit-paper", "/tmp/snapfit-quick")
 
 
@@ -99,11 +112,7 @@ def main(argv: list[str] | None = None) -> None:
         t0 = time.perf_counter()
         hist = det.fit(sets["train"], sets["val"], cfg)
         epoch_s = hist[0]["train_s"] if hist else time.perf_counter() - t0
-        n_params = (
-            sum(p.numel() for p in det.module.parameters())
-            if hasattr(det, "module") and det.module is not None
-            else det.sv.size  # svm: support-vector coordinates
-        )
+        n_params = n_parameters(det)
         sd = M.StreamingDetector(det)
         cpu = []
         for sample in stream:
@@ -125,7 +134,9 @@ def main(argv: list[str] | None = None) -> None:
         )
     print(
         f"\n(one epoch = {len(sets['train'])} training windows, batch 64, Adam; svm: one SVC fit"
-        f" on <= {M.get('svm').hparams['max_train']} windows; {args.steps} streaming steps)"
+        f" on <= {M.get('svm').hparams['max_train']} windows; minirocket: one transform + ridge"
+        f" fit on <= {M.get('minirocket').hparams['max_train']} windows, each streaming step"
+        f" transforms the newest window; {args.steps} streaming steps)"
     )
     if "snapnet" in args.models.split(","):
         versus_naive(sets, cfg, args.repeats)

@@ -74,13 +74,19 @@ def _modality_row(rec: Record) -> str:
     return modality if model in (None, "cnn1d") else f"{model}/{modality}"
 
 
+#: the MiniRocket baseline (snapfit/models/minirocket.py), a row of Tables III and IV
+MINIROCKET = "minirocket"
+
+
 def _with_floor_rows() -> tuple[tuple[str, ...], dict[str, str]]:
-    """Table III's rows in the paper's order, each modality followed by its floor row."""
+    """Table III's rows in the paper's order, each modality followed by its floor row
+    and its MiniRocket row (neither is in the paper)."""
     rows: list[str] = []
     labels: dict[str, str] = {}
     for key, paper in paper_tables()["sensor_modalities"]["rows"].items():
-        rows += [key, f"{FLOOR}/{key}"]
+        rows += [key, f"{FLOOR}/{key}", f"{MINIROCKET}/{key}"]
         labels[f"{FLOOR}/{key}"] = f"floor: one threshold, {paper.get('label', key)}"
+        labels[f"{MINIROCKET}/{key}"] = f"MiniRocket + ridge, {paper.get('label', key)}"
     return tuple(rows), labels
 
 
@@ -89,7 +95,8 @@ _MODALITY_ROWS, _FLOOR_LABELS = _with_floor_rows()
 SPECS: tuple[TableSpec, ...] = (
     TableSpec(
         "sensor_modalities",
-        "Table III - sensor modalities, common 1D-CNN (and the threshold floor), segmented",
+        "Table III - sensor modalities, common 1D-CNN (with the threshold floor and MiniRocket), "
+        "segmented",
         "window",
         row_of=_modality_row,
         fixed={"protocol": "segmented", "split": "random"},
@@ -103,8 +110,8 @@ SPECS: tuple[TableSpec, ...] = (
         "window",
         columns=("tp", "tn", "accuracy", "recall", "precision", "f1"),
         fixed={"modality": "joint_velocity", "protocol": "segmented", "split": "random"},
-        rows=(FLOOR, "svm", "rrnn", "snapnet"),
-        labels={FLOOR: "floor: one threshold (ours)"},
+        rows=(FLOOR, "svm", "rrnn", MINIROCKET, "snapnet"),
+        labels={FLOOR: "floor: one threshold (ours)", MINIROCKET: "MiniRocket + ridge (ours)"},
     ),
     TableSpec(
         "ablation",
