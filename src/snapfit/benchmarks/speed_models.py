@@ -31,6 +31,8 @@ def n_parameters(det) -> int:
     if hasattr(det, "rocket"):
         return det.w.size + 1 + det.rocket.parameters[-1].size
     return 0
+
+
 DEFAULT_DATASETS = ("/tmp/snapfit-paper", "/tmp/snapfit-quick")
 
 

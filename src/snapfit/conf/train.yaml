@@ -15,5 +15,6 @@ dataset: ???
 out: ???
 
 # train.* (epochs, batch_size, lr, patience, seed, threads, focal_alpha/gamma, max_windows,
-# progress, eval_batch) and event.* (tolerance_s, early_s, refractory_s): values and sources
+# progress, eval_batch, curve, logger=csv|tensorboard: a per-epoch log in out/logs/) and
+# event.* (tolerance_s, early_s, refractory_s): values and sources
 # in snapfit/models/config.py (TrainConfig, EventCfg); typed and range-checked at compose time.

@@ -12,6 +12,7 @@ import json
 import pickle  # only for the exception type weights_only loading raises
 import time
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -87,12 +88,15 @@ class Detector(ABC):
         val: WindowSet,
         cfg: TrainConfig | None = None,
         test: WindowSet | None = None,
+        log: Callable[[dict], None] | None = None,
     ) -> list[dict]:
         """Fit normaliser (train rows only), parameters, and tau on ``val``.
 
         Returns the per-epoch history (val F1 and, when ``test`` is given and
-        ``cfg.curve`` is on, test F1)."""
+        ``cfg.curve`` is on, test F1). ``log`` gets each epoch's record as it ends
+        (models without epochs: their one record, once complete)."""
         cfg = cfg or TrainConfig()
+        self._log, self._logged = log, 0
         if len(train) == 0 or train.positives == 0:
             raise SnapfitError(f"training split has {len(train)} windows and no positives")
         self.channels, self.window = list(train.channels), int(train.window)
@@ -109,7 +113,15 @@ class Detector(ABC):
 
                 p_test = self._proba_normed_set(z[2], cfg.eval_batch)
                 history[-1]["test_f1"] = window_metrics(z[2].labels, p_test, self.threshold)["f1"]
+        for rec in history[self._logged :]:  # what the model did not log per epoch
+            self._log_epoch(rec)
+        self._log = None
         return history
+
+    def _log_epoch(self, rec: dict) -> None:
+        if getattr(self, "_log", None) is not None:
+            self._log(rec)
+        self._logged = getattr(self, "_logged", 0) + 1
 
     def predict_proba(self, windows: Any) -> np.ndarray:
         """Snap probability per raw window ``[N, T, C]`` -> ``p[N]`` float64."""
@@ -271,6 +283,7 @@ class TorchDetector(Detector):
                 p_test = self._proba_normed_set(test, cfg.eval_batch)
                 rec["test_f1"] = window_metrics(test.labels, p_test, tau)["f1"]
             history.append(rec)
+            self._log_epoch(rec)
             bar.set_postfix(loss=f"{rec['train_loss']:.4f}", val_f1=f"{f1_val:.3f}")
             # the kept state: the best validation F1; a tie (F1 often saturates on a small
             # validation split) goes to the lower validation focal loss

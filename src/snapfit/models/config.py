@@ -43,8 +43,14 @@ class TrainConfig:
     # test F1 after every epoch (the learning-curve table): a test pass per epoch, which
     # on the paper preset cost as much as the epoch's training; off, test is scored once
     curve: bool = False
+    # per-epoch run log under out/logs/ (models/runlog.py): null | csv | tensorboard
+    logger: str | None = None
 
     def __post_init__(self) -> None:
+        if self.logger not in (None, "csv", "tensorboard"):
+            raise SnapfitError(
+                f"train.logger must be csv, tensorboard or null, got {self.logger!r}"
+            )
         _at_least("train", 1, epochs=self.epochs, batch_size=self.batch_size)
         _at_least("train", 1, threads=self.threads, eval_batch=self.eval_batch)
         _at_least("train", 1, max_windows=self.max_windows)

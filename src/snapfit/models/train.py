@@ -25,6 +25,7 @@ from snapfit.models import get
 from snapfit.models.base import TrainConfig
 from snapfit.models.evaluate import evaluate
 from snapfit.models.results import strict_json, summary_line
+from snapfit.models.runlog import open_log
 
 
 def _node(cfg: Any, key: str) -> dict[str, Any]:
@@ -93,8 +94,13 @@ def run(cfg: Any, out_dir: Path) -> dict[str, Any]:
         # by fingerprint, not path: a run's dataset often lies in a temporary directory
         dataset=prep["dataset"].fingerprint(),
     )
+    log = open_log(tcfg.logger, out_dir)  # before training: a missing package says so now
     t1 = time.perf_counter()
-    history = det.fit(sets["train"], sets["val"], tcfg, test=sets["test"])
+    try:
+        history = det.fit(sets["train"], sets["val"], tcfg, test=sets["test"], log=log)
+    finally:
+        if log is not None:
+            log.close()
     t_fit = time.perf_counter() - t1
     op = operating_point(det, sets["val"], _node(cfg, "event"), prep["dataset"].sample_rate_hz)
     result = evaluate(det, sets["test"], _node(cfg, "event"), prep["dataset"].sample_rate_hz)
