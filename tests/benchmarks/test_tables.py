@@ -40,8 +40,8 @@ def test_paper_numbers_cover_every_table_and_name_real_things():
 
 
 EXPECTED_JOBS = {
-    "sensor_modalities": 14,  # 7 modalities x (1D-CNN, threshold floor)
-    "methods": 4,
+    "sensor_modalities": 21,  # 7 modalities x (1D-CNN, threshold floor, MiniRocket)
+    "methods": 5,  # threshold, svm, rrnn, minirocket, snapnet
     "ablation": 4,
     "streaming_gap": 4,
     "detection_fr3": 1,
@@ -97,7 +97,8 @@ def test_untagged_jobs_land_in_the_table_their_choices_match():
     tagged = rec(model="snapnet", modality="joint_velocity", table="sensor_modalities")
     assert spec.accepts(cnn) and not spec.accepts(snap) and spec.accepts(tagged)
     df = tables.build(spec, [cnn])
-    assert len(df) == 14  # every paper row and its floor row, ours filled where a job ran
+    # every paper row, its floor row and its MiniRocket row, ours filled where a job ran
+    assert len(df) == 21
     row = df[df["key"] == "tactile"].iloc[0]
     assert row["status"] == "ok" and row["f1 (paper)"] == 0.6922
     assert (df[df["key"] != "tactile"]["status"] == "not run").all()
