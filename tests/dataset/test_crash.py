@@ -54,19 +54,25 @@ def run_child(path: Path, kill_at: int, n: int, start: int) -> subprocess.Comple
     )
 
 
-def replace_count(tmp_path: Path, n: int) -> int:
-    r = run_child(tmp_path / "count", 10**9, n, 0)
+def replace_count(tmp_path: Path, n: int, path: Path | None = None, start: int = 0) -> int:
+    r = run_child(path or tmp_path / "count", 10**9, n, start)
     assert r.returncode == 0, r.stderr
     return int(r.stdout.split()[1])
 
 
 def test_killed_new_write_never_validates(tmp_path: Path) -> None:
     total = replace_count(tmp_path, 10)
-    assert total >= 4  # 3 data files + metadata files + the meta switch
+    assert total >= 5  # 3 data files + metadata files + the meta switch + the card link
     for k in range(1, total + 1):
         path = tmp_path / f"new{k}"
         r = run_child(path, k, 10, 0)
         assert r.returncode == -signal.SIGKILL
+        if k == total:
+            # the last rename links README.md -> meta/README.md, after the commit point:
+            # the dataset is complete, its card in meta/, and the next write links it
+            assert validate(path)["counts"]["trials"] == 10
+            assert (path / "meta/README.md").is_file() and not (path / "README.md").exists()
+            continue
         with pytest.raises(ValidationError):
             validate(path)
 
@@ -76,7 +82,9 @@ def test_killed_append_keeps_old_dataset(tiny_dataset: Path, tmp_path: Path) -> 
 
     old_info = json.loads((tiny_dataset / "meta/info.json").read_text())
     old_trial = Dataset(tiny_dataset).read_trial(7)
-    total = replace_count(tmp_path, 9)
+    counted = tmp_path / "count-append"
+    shutil.copytree(tiny_dataset, counted, symlinks=True)
+    total = replace_count(tmp_path, 9, counted, 100)  # the card is linked already: no link
     for k in range(1, total + 1):
         path = tmp_path / f"app{k}"
         shutil.copytree(tiny_dataset, path, symlinks=True)

@@ -314,7 +314,7 @@ def _zip_of(ds: Path, extra: str | None = None) -> bytes:
             rel = p.relative_to(ds)
             if rel.parts[0].startswith(".meta"):
                 continue
-            if p.is_symlink():  # meta -> .meta-000001: store the directory's files
+            if p.is_symlink() and p.is_dir():  # meta -> .meta-000001: store its files
                 for q in sorted(p.resolve().iterdir()):
                     z.write(q, f"tiny/{rel}/{q.name}")
             elif p.is_file():
