@@ -56,28 +56,29 @@ def test_tensorboard_log_holds_the_epochs(fixture_ds: Path, tmp_path: Path) -> N
 
 
 def test_tensorboard_missing_is_one_line(fixture_ds: Path, tmp_path: Path) -> None:
-    code = textwrap.dedent(
-        f"""
+    args = [
+        "train",
+        f"dataset={fixture_ds}",
+        f"out={tmp_path / 'x'}",
+        "model=svm",
+        "protocol.window=24",
+        "protocol.transient_s=0.12",
+        "protocol.pre_s=0.02",
+        "train.logger=tensorboard",
+    ]
+    code = (
+        textwrap.dedent(
+            """
         import importlib.abc, sys
         class Absent(importlib.abc.MetaPathFinder):
             def find_spec(self, name, path=None, target=None):
                 if name.split(".")[0] == "tensorboard":
-                    raise ModuleNotFoundError(f"No module named {{name!r}}", name=name)
+                    raise ModuleNotFoundError(f"No module named {name!r}", name=name)
         sys.meta_path.insert(0, Absent())
         from snapfit.cli import main
-        main({
-            [
-                "train",
-                f"dataset={fixture_ds}",
-                f"out={tmp_path / 'x'}",
-                "model=svm",
-                "protocol.window=24",
-                "protocol.transient_s=0.12",
-                "protocol.pre_s=0.02",
-                "train.logger=tensorboard",
-            ]!r
-        })
         """
+        )
+        + f"main({args!r})\n"
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2, r.stderr
