@@ -41,6 +41,7 @@ import pyarrow.parquet as pq
 from omegaconf import MISSING
 
 from snapfit.dataset.atomic import fsync_dir, read_json, write_json_atomic
+from snapfit.dataset.card import CARD
 from snapfit.dataset.journal import JOURNAL
 from snapfit.dataset.lock import LOCK_NAME, reader_lock, writer_lock
 from snapfit.dataset.schema import TRIAL_SCHEMA, channels_from_table
@@ -312,6 +313,9 @@ def _retire(root: Path) -> None:
         shutil.rmtree(meta)
     for name in (JOURNAL, LOCK_NAME):
         (root / name).unlink(missing_ok=True)
+    card = root / CARD
+    if card.is_symlink() and card.readlink() == Path("meta", CARD):  # the card link, ours
+        card.unlink()
     for d in sorted((p for p in root.rglob("*") if p.is_dir()), reverse=True):
         with contextlib.suppress(OSError):
             d.rmdir()  # only if empty
