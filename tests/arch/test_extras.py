@@ -102,8 +102,9 @@ def test_torch_is_a_range_and_private_apis_are_bounded() -> None:
     reqs = [*project["dependencies"], *sum(project["optional-dependencies"].values(), [])]
     spec = {_requirement_name(r): r for r in reqs}
     assert "==" not in spec["torch"] and "<" in spec["torch"]
-    # private modules we import (mcap_ros2._dynamic, hydra._internal): an upper bound each
-    for dist in ("mcap-ros2-support", "hydra-core"):
+    # private APIs we use (mcap_ros2._dynamic, hydra._internal, a fitted MiniRocket's
+    # attributes): an upper bound each
+    for dist in ("mcap-ros2-support", "hydra-core", "aeon"):
         assert "<" in spec[dist], f"{dist} is used through a private API: bound it"
     assert "torch==2.13.0" in (ROOT / "Makefile").read_text(), "the Makefile pins the CPU wheel"
 
