@@ -13,6 +13,7 @@ dry_run: false           # true: check topics, read and plan every trial, print 
 
 manifest: null           # CSV/YAML, one row per recording: file,part,outcome,speed_mm_s,robot,role,split,...
 split_seed: 0            # seed of the per-part train/val/test draw for trials the manifest gives no split
+lerobot: null            # or: a LeRobot v3.0 dataset directory (snapfit/dataset/ingest_lerobot.py)
 
 mapping_file: null       # a mapping YAML of your own instead of the group (same format)
 labels: null             # label file (CSV/JSON: trial or file, onset_s, source[, outcome]); overrides topic labels

@@ -12,6 +12,7 @@ import json
 import pickle  # only for the exception type weights_only loading raises
 import time
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -26,7 +27,12 @@ from snapfit.models.calibration import sweep_threshold
 from snapfit.models.config import TrainConfig  # noqa: F401  (defined there, re-exported)
 from snapfit.models.focal import focal_loss
 
-CHECKPOINT_FORMAT = "snapfit-model/1"
+CHECKPOINT_FORMAT = "snapfit-model/2"
+#: formats ``snapfit.models.load`` reads: /1 kept its torch weights in ``weights.pt``
+#: (read with ``weights_only=True``), /2 keeps every array in ``model.safetensors``
+CHECKPOINT_FORMATS = ("snapfit-model/1", CHECKPOINT_FORMAT)
+WEIGHTS = "model.safetensors"  # no pickle: a header of names/dtypes/shapes, then raw bytes
+LEGACY_WEIGHTS = "weights.pt"
 
 
 def focal_loss_np(p: np.ndarray, y: np.ndarray, alpha: float, gamma: float) -> float:
@@ -83,12 +89,15 @@ class Detector(ABC):
         val: WindowSet,
         cfg: TrainConfig | None = None,
         test: WindowSet | None = None,
+        log: Callable[[dict], None] | None = None,
     ) -> list[dict]:
         """Fit normaliser (train rows only), parameters, and tau on ``val``.
 
         Returns the per-epoch history (val F1 and, when ``test`` is given and
-        ``cfg.curve`` is on, test F1)."""
+        ``cfg.curve`` is on, test F1). ``log`` gets each epoch's record as it ends
+        (models without epochs: their one record, once complete)."""
         cfg = cfg or TrainConfig()
+        self._log, self._logged = log, 0
         if cfg.resample and not self.resamples:  # no epochs to draw afresh for: once
             train = train.subset(train.thinned(cfg.max_windows, cfg.seed))
         if len(train) == 0 or train.positives == 0:
@@ -107,7 +116,15 @@ class Detector(ABC):
 
                 p_test = self._proba_normed_set(z[2], cfg.eval_batch)
                 history[-1]["test_f1"] = window_metrics(z[2].labels, p_test, self.threshold)["f1"]
+        for rec in history[self._logged :]:  # what the model did not log per epoch
+            self._log_epoch(rec)
+        self._log = None
         return history
+
+    def _log_epoch(self, rec: dict) -> None:
+        if getattr(self, "_log", None) is not None:
+            self._log(rec)
+        self._logged = getattr(self, "_logged", 0) + 1
 
     def predict_proba(self, windows: Any) -> np.ndarray:
         """Snap probability per raw window ``[N, T, C]`` -> ``p[N]`` float64."""
@@ -160,7 +177,8 @@ class Detector(ABC):
         }
 
     def save(self, d: str | Path) -> Path:
-        """Write config.json, normalizer.json and the model's weights into ``d``."""
+        """Write config.json, normalizer.json and the model's arrays (model.safetensors)
+        into ``d``: nothing in a checkpoint is a pickle."""
         d = Path(d)
         d.mkdir(parents=True, exist_ok=True)
         if self.normalizer is None:
@@ -271,6 +289,7 @@ class TorchDetector(Detector):
                 p_test = self._proba_normed_set(test, cfg.eval_batch)
                 rec["test_f1"] = window_metrics(test.labels, p_test, tau)["f1"]
             history.append(rec)
+            self._log_epoch(rec)
             bar.set_postfix(loss=f"{rec['train_loss']:.4f}", val_f1=f"{f1_val:.3f}")
             # the kept state: the best validation F1; a tie (F1 often saturates on a small
             # validation split) goes to the lower validation focal loss
@@ -297,13 +316,30 @@ class TorchDetector(Detector):
         return torch.sigmoid(logits).double().numpy()
 
     def _save_state(self, d: Path) -> None:
-        torch.save(self.module.state_dict(), d / "weights.pt")
+        from safetensors.torch import save_file
+
+        # contiguous copies: safetensors refuses views and tensors that share storage
+        state = {k: v.detach().contiguous().clone() for k, v in self.module.state_dict().items()}
+        save_file(state, d / WEIGHTS, metadata={"format": "pt", "model": self.name})
 
     def _load_state(self, d: Path) -> None:
         self.module = self.build()
         try:
-            state = torch.load(d / "weights.pt", map_location="cpu", weights_only=True)
-            self.module.load_state_dict(state)
+            self.module.load_state_dict(_read_torch_state(d))
         except (OSError, RuntimeError, KeyError, EOFError, pickle.UnpicklingError) as e:
             raise SnapfitError(f"cannot load weights ({str(e).splitlines()[0]})", d) from None
         self.module.eval()
+
+
+def _read_torch_state(d: Path) -> dict[str, torch.Tensor]:
+    """``model.safetensors``, or a snapfit-model/1 checkpoint's ``weights.pt``."""
+    from safetensors import SafetensorError
+    from safetensors.torch import load_file
+
+    if (d / WEIGHTS).is_file() or not (d / LEGACY_WEIGHTS).is_file():
+        try:
+            return load_file(d / WEIGHTS, device="cpu")
+        except SafetensorError as e:  # truncated or not a safetensors file
+            raise RuntimeError(f"{WEIGHTS}: {e}") from None
+    # the old format: weights_only refuses any pickle that would build other objects
+    return torch.load(d / LEGACY_WEIGHTS, map_location="cpu", weights_only=True)
