@@ -106,8 +106,13 @@ def channels_of_features(root: Path, info: dict[str, Any]) -> tuple[list[Channel
         if modality not in MODALITIES:
             skipped.append(key)
             continue
+        # a LeRobot feature states no semantics; joint effort there is the driver's
+        # torque reading, which includes gravity (the convention's ``measured``), as the
+        # channel tables written before the conventions are read (schema.channels_from_table)
+        sem = "measured" if modality == "joint_effort" else ""
         channels += [
-            Channel(str(n), modality, "", "lerobot", "", nullable=True) for n in ft["names"]
+            Channel(str(n), modality, "", "lerobot", "", nullable=True, semantics=sem)
+            for n in ft["names"]
         ]
     if not channels:
         raise SnapfitError(
