@@ -7,6 +7,18 @@ import subprocess
 import sys
 from pathlib import Path
 
+#: the tiniest trainable model and windows for CLI tests (add ``train.epochs=N``)
+TINY_TRAIN = [
+    "model=snapnet_no_gru",
+    "model.d_c=8",
+    "model.d_att=8",
+    "model.head=8",
+    "protocol.window=24",
+    "protocol.transient_s=0.12",
+    "protocol.pre_s=0.02",
+    "train.progress=false",
+]
+
 
 def run_snapfit(*args: str, cwd: Path, timeout: float = 300) -> subprocess.CompletedProcess:
     """``python -m snapfit.cli ARGS`` in ``cwd``: one torch thread, a private dataset cache."""

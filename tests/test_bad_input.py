@@ -24,22 +24,13 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+from snapcli import TINY_TRAIN
 from snapfit.dataset import validate, write_dataset
 from trialgen import channels, fixture_trials
 
 SNAPFIT = str(Path(sys.executable).parent / "snapfit")
 FIRST = "data/chunk-000/file-000.parquet"
-TRAIN_FAST = [
-    "model=snapnet_no_gru",
-    "model.d_c=8",
-    "model.d_att=8",
-    "model.head=8",
-    "protocol.window=24",
-    "protocol.transient_s=0.12",
-    "protocol.pre_s=0.02",
-    "train.epochs=1",
-    "train.progress=false",
-]
+TRAIN_FAST = [*TINY_TRAIN, "train.epochs=1"]
 
 
 # -- shared inputs ------------------------------------------------------------------------

@@ -12,6 +12,7 @@ import pytest
 from bag_recording import write_bag
 from ingest_helpers import make_cfg, snapfit
 
+from snapcli import TINY_TRAIN
 from snapfit.dataset import open_dataset, write_dataset
 from snapfit.dataset.ingest import ingest
 from snapfit.dataset.splits import assign_splits, split_counts
@@ -19,17 +20,7 @@ from snapfit.loaders import SplitSpec, split_trials
 from trialgen import channels, fixture_trial
 
 PARTS5 = ("marker_cap", "usb_c", "lens_frame", "battery_cover", "clip")
-FAST = [
-    "model=snapnet_no_gru",
-    "model.d_c=8",
-    "model.d_att=8",
-    "model.head=8",
-    "protocol.window=24",
-    "protocol.transient_s=0.12",
-    "protocol.pre_s=0.02",
-    "train.epochs=1",
-    "train.progress=false",
-]
+FAST = [*TINY_TRAIN, "train.epochs=1"]
 
 
 @pytest.fixture(scope="module")

@@ -12,21 +12,12 @@ import pytest
 from omegaconf import OmegaConf
 
 import snapfit.models as M
+from snapcli import TINY_TRAIN
 from snapfit.errors import SnapfitError
 from snapfit.models.evaluate import main as evaluate_main
 from snapfit.models.train import run
 
-FAST = [
-    "model=snapnet_no_gru",
-    "model.d_c=8",
-    "model.d_att=8",
-    "model.head=8",
-    "protocol.window=24",
-    "protocol.transient_s=0.12",
-    "protocol.pre_s=0.02",
-    "train.epochs=3",
-    "train.progress=false",
-]
+FAST = [*TINY_TRAIN, "train.epochs=3"]
 
 
 def snapfit(*args: str) -> subprocess.CompletedProcess:
