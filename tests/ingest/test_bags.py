@@ -55,16 +55,22 @@ def folder(tmp_path_factory) -> Path:
     return d
 
 
-@pytest.fixture(scope="module")
-def ingested(folder: Path) -> Path:
-    out = folder / "ds"
-    r = snapfit(
+def ingest_folder(folder: Path, out: Path, *more: str):
+    """The one command of the walk-through: the folder's bags, its manifest and labels."""
+    return snapfit(
         "ingest",
         f"bag={folder / 'recordings'}",
         f"manifest={folder / 'manifest.csv'}",
         f"labels={folder / 'labels.csv'}",
         f"out={out}",
+        *more,
     )
+
+
+@pytest.fixture(scope="module")
+def ingested(folder: Path) -> Path:
+    out = folder / "ds"
+    r = ingest_folder(folder, out)
     assert r.returncode == 0, r.stderr
     assert "ingested 3 trial(s)" in r.stdout
     return out
@@ -221,14 +227,7 @@ def test_all_topics_differ_one_message_and_a_suggested_mapping(tmp_path: Path) -
 def test_dry_run_writes_nothing(folder: Path, tmp_path: Path) -> None:
     before = sorted(str(p) for p in folder.rglob("*"))
     out = tmp_path / "never"
-    r = snapfit(
-        "ingest",
-        f"bag={folder / 'recordings'}",
-        f"manifest={folder / 'manifest.csv'}",
-        f"labels={folder / 'labels.csv'}",
-        f"out={out}",
-        "dry_run=true",
-    )
+    r = ingest_folder(folder, out, "dry_run=true")
     assert r.returncode == 0, r.stderr
     assert "dry run: 3 trial(s) planned, nothing written" in r.stdout
     assert "trial_c: 4.00 s, 1 trial(s)" in r.stdout and "part lens_frame" in r.stdout

@@ -28,6 +28,7 @@ part ("insert the <part> until it snaps"). ``meta/snapfit.json`` keeps the chann
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import json
 import os
 import shutil
@@ -76,21 +77,7 @@ SNAP = "snap"
 FINITE = "_finite"  # internal: non-null frames per value (not written)
 SIDECAR_FORMAT = "snapfit-lerobot/1"
 #: trial fields carried as episode columns ``snapfit/<field>`` (all of TrialMeta's)
-TRIAL_FIELDS = (
-    "trial_id",
-    "robot",
-    "part",
-    "role",
-    "speed_mm_s",
-    "misalignment_mm",
-    "outcome",
-    "snap_times",
-    "annotation_source",
-    "variant",
-    "split",
-    "seed",
-    "extra",
-)
+TRIAL_FIELDS = tuple(f.name for f in dataclasses.fields(TrialMeta))
 
 
 def modality_feature(modality: str) -> str:

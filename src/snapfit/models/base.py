@@ -260,8 +260,10 @@ class TorchDetector(Detector):
             t0 = time.perf_counter()
             self.module.train()
             # train.resample: this epoch's own draw of the capped negatives
-            draw = train.thinned(cfg.max_windows, cfg.seed * 1000 + epoch)
-            order = gen.permutation(draw if cfg.resample else len(train))
+            if cfg.resample:
+                order = gen.permutation(train.thinned(cfg.max_windows, cfg.seed * 1000 + epoch))
+            else:
+                order = gen.permutation(len(train))
             total = 0.0
             for i in range(0, len(order), cfg.batch_size):
                 idx = order[i : i + cfg.batch_size]
