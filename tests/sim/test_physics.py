@@ -66,6 +66,10 @@ def test_jam_when_and_only_when_misaligned_beyond_capture():
     assert ok.meta.outcome == "success" and ok.meta.snap_times
     assert bad.meta.outcome == "jam" and not bad.meta.snap_times
     assert "capture" in bad.meta.extra["jam_reason"]
+    # the reason quotes the offset the rim test saw at contact (misalignment + posture)
+    off = bad.meta.extra["contact_lateral_mm"]
+    assert off > load_part("marker_cap").capture_mm
+    assert f"{off:.2f} mm >" in bad.meta.extra["jam_reason"]
 
 
 def test_wedges_when_the_offset_left_at_the_lead_in_end_exceeds_the_clearance():

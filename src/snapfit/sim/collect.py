@@ -474,6 +474,8 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
         "latch_times_all": [float(t) for t in law.onsets],
         "snap_through_end_times": [float(t) for t in law.passed_times],
         "contact_time": law.contact_time,
+        # the offset the rim and wedging tests saw: commanded misalignment + arm posture
+        "contact_lateral_mm": None if law.contact_lateral is None else law.contact_lateral * 1e3,
         "f_max_N": float(law.f_max),
         "jammed": bool(law.jammed),
         "jam_kind": law.jam_reason,

@@ -54,12 +54,14 @@ def run_trial(
         static_ratio=spec.static_ratio,
     )
     if facts["jammed"]:
-        off = math.hypot(*spec.misalign_mm)
+        # the offset at contact (commanded misalignment plus the arm's posture error) is
+        # what the rim and wedging tests judged, not the commanded misalignment alone
+        off = facts["contact_lateral_mm"]
         extra["jam_reason"] = (
-            f"lateral misalignment {off:.2f} mm > capture {w.part.capture_mm:.2f} mm"
+            f"lateral offset at contact {off:.2f} mm > capture {w.part.capture_mm:.2f} mm"
             if facts["jam_kind"] == "rim"
-            else f"wedged in the bore: lateral misalignment {off:.2f} mm, not centred to "
-            f"within the {w.part.clearance_mm:.2f} mm clearance"
+            else f"wedged in the bore: lateral offset at contact {off:.2f} mm, not centred "
+            f"to within the {w.part.clearance_mm:.2f} mm clearance"
         )
     meta = TrialMeta(
         trial_id=spec.trial_id,
