@@ -164,7 +164,8 @@ SPECS: tuple[TableSpec, ...] = (
     TableSpec(
         "latches",
         "Latch counting on multi-latch parts: count accuracy and partial precision/recall "
-        "per part (hysteresis events, snapfit/models/latchcount.py; issue 16)",
+        "per part (hysteresis events, snapfit/models/latchcount.py; with waveforms also "
+        "the acoustic counter, snapfit/models/clickcount.py, acoustic.*; issue 16)",
         "window",
         columns=("f1",),
         rows=("snapnet", "cnn1d"),
@@ -176,6 +177,21 @@ SPECS: tuple[TableSpec, ...] = (
                 for p in MULTI_LATCH_PARTS
                 for m in ("count_accuracy", "partial_precision", "partial_recall")
             ),
+            "acoustic.recall",
+            "acoustic.false_alarms_per_min",
+            *(
+                f"acoustic.per_part.{p}.{m}"
+                for p in MULTI_LATCH_PARTS
+                for m in (
+                    "count_accuracy",
+                    "partial_precision",
+                    "partial_recall",
+                    "resolution_ms",
+                    "unresolved_pairs",
+                )
+            ),
+            "acoustic.ungated.count_accuracy",
+            "acoustic.ungated.false_alarms_per_min",
         ),
         event_part="latches",
     ),

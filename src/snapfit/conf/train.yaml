@@ -3,6 +3,7 @@ defaults:
   - _base
   - train_schema@train
   - event_schema@event
+  - latch_counter_schema@latch_counter
   - _self_
   - model: snapnet
   - modality: joint_velocity

@@ -102,6 +102,35 @@ class EventCfg:
             raise SnapfitError(f"event.min_recall must be in [0, 1], got {self.min_recall}")
 
 
+@dataclass
+class ClickCountCfg:
+    """The acoustic latch counter (``models/clickcount.py``; ``latch_counter.*``): runs
+    wherever the dataset holds waveforms (``snapfit synth audio=true`` -> ``<ds>/audio``)."""
+
+    mount: str = "interface"  # which contact microphone (synth writes interface, gripper)
+    # 2 ms frames: about two periods of the catalog's lowest part mode (bezel, 928 Hz), so
+    # a ring's frame energy does not beat with its phase; 1 ms hops: the physics step, at
+    # which the interface force (the modes' excitation) changes -- finer hops add nothing
+    frame_ms: float = 2.0
+    hop_ms: float = 1.0
+    # a click: the frame energy rises 10 dB (10x) over one frame, and stands 10 dB above
+    # the trial's median frame (its background). Design choices, not fitted to a result;
+    # rise_db also sets the refractory time from the part's slowest mode (module doc)
+    rise_db: float = 10.0
+    level_db: float = 10.0
+    default_decay_ms: float = 5.0  # a part outside the catalog (no modes): assumed
+    gate: bool = True  # count only inside the 100 Hz detector's snap windows
+
+    def __post_init__(self) -> None:
+        _at_least("latch_counter", 0, rise_db=self.rise_db, level_db=self.level_db)
+        _at_least("latch_counter", 1e-3, frame_ms=self.frame_ms, hop_ms=self.hop_ms)
+        _at_least("latch_counter", 1e-3, default_decay_ms=self.default_decay_ms)
+        if self.mount not in ("interface", "gripper"):
+            raise SnapfitError(
+                f"latch_counter.mount must be interface or gripper, got {self.mount!r}"
+            )
+
+
 SUBSETS = ("train", "val", "test", "all")  # all: every trial, no split needed
 
 
@@ -116,6 +145,7 @@ class EvalConf:
     out: str | None = None  # optional metrics JSON path
     curve: str | None = None  # path stem: the latency vs false-alarm curve as STEM.csv + .png
     event: EventCfg = dataclasses.field(default_factory=EventCfg)
+    latch_counter: ClickCountCfg = dataclasses.field(default_factory=ClickCountCfg)
     split: Any = None
     protocol: Any = None  # null: the protocol the checkpoint was trained with
 
@@ -240,6 +270,7 @@ def store() -> None:
     cs = ConfigStore.instance()
     cs.store(name="train_schema", node=TrainConfig)
     cs.store(name="event_schema", node=EventCfg)
+    cs.store(name="latch_counter_schema", node=ClickCountCfg)
     cs.store(name="eval_schema", node=EvalConf)
     for name, params in MODEL_PARAMS.items():
         cs.store(group="model", name=name, node=params)

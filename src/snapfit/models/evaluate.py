@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import time
 from typing import Any
 
@@ -9,15 +11,31 @@ from snapfit.dataset.schema import SAMPLE_RATE_HZ
 from snapfit.errors import SnapfitError
 from snapfit.loaders.windows import WindowSet, onset_rows
 from snapfit.models.base import Detector
-from snapfit.models.config import EventCfg
+from snapfit.models.clickcount import (
+    AudioTrials,
+    acoustic_metrics,
+    gate_intervals,
+    part_acoustics,
+    resolution_s,
+    unresolved_pairs,
+    within,
+)
+from snapfit.models.config import ClickCountCfg, EventCfg
 from snapfit.models.latchcount import LatchTrial, expected_latches, latch_events, latch_metrics
 from snapfit.models.metrics import TrialEvents, detect_events, event_metrics, window_metrics
 from snapfit.models.streaming import stream_probabilities  # noqa: F401  (re-exported)
 from snapfit.structured import from_node
 
 
-def evaluate(det: Detector, test: WindowSet, event_cfg: Any, rate_hz: float) -> dict[str, Any]:
-    """Window metrics on the protocol's windows, event metrics by streaming each trial."""
+def evaluate(
+    det: Detector,
+    test: WindowSet,
+    event_cfg: Any,
+    rate_hz: float,
+    audio: AudioTrials | None = None,
+) -> dict[str, Any]:
+    """Window metrics on the protocol's windows, event metrics by streaming each trial;
+    with ``audio`` (a dataset's waveforms) also the acoustic latch counter."""
     t0 = time.perf_counter()
     p = det.predict_set(test)
     window = window_metrics(test.labels, p, det.threshold)
@@ -31,6 +49,10 @@ def evaluate(det: Detector, test: WindowSet, event_cfg: Any, rate_hz: float) -> 
     }
     trials: dict[str, list[TrialEvents]] = {k: [] for k in thresholds}
     latch_trials: list[LatchTrial] = []  # each latch event at the window-F1 tau (issue 16)
+    acoustic = audio is not None and audio.available
+    heard: dict[str, list[LatchTrial]] = {"gated": [], "ungated": []}
+    pairs: dict[str, list[int]] = {}
+    res_ms: dict[str, float] = {}
     meta = test.trials.set_index("trial_id", drop=False)
     for tid in sorted(test.trial_rows):
         x = test.trial(tid)
@@ -47,6 +69,23 @@ def evaluate(det: Detector, test: WindowSet, event_cfg: Any, rate_hz: float) -> 
                 str(row.get("outcome", "")),
             )
         )
+        if acoustic:
+            part = str(row["part"])
+            clicks = audio.events(int(tid), part, None)
+            gate = gate_intervals(ps, det.threshold, det.window, rate_hz)
+            for key, ev in (("ungated", clicks), ("gated", within(clicks, gate))):
+                t = latch_trials[-1]
+                heard[key].append(
+                    LatchTrial(
+                        dataclasses.replace(t.events, events_s=list(ev)), t.expected, t.outcome
+                    )
+                )
+            res = resolution_s(part_acoustics(part, audio.cfg.default_decay_ms)[0], audio.cfg)
+            res_ms[part] = 1e3 * res
+            close, n = unresolved_pairs(_exact_onsets(row, onsets), res)
+            c = pairs.setdefault(part, [0, 0])
+            c[0] += close
+            c[1] += n
         for key, thr in thresholds.items():
             rows = detect_events(ps, thr, rate_hz, refr)
             trials[key].append(
@@ -63,8 +102,20 @@ def evaluate(det: Detector, test: WindowSet, event_cfg: Any, rate_hz: float) -> 
         out[key] = event_metrics(trials[key], tol, early)
         out[key].update(refractory_s=refr, threshold=float(thr))
     out["latches"] = latch_metrics(latch_trials, tol, early)
+    if acoustic:
+        out["latches"]["acoustic"] = acoustic_metrics(
+            heard["gated"], heard["ungated"], pairs, res_ms, tol, early
+        )
     out["timing"] = {"window_eval_s": t1 - t0, "event_eval_s": time.perf_counter() - t1}
     return out
+
+
+def _exact_onsets(row: Any, labelled: list[float]) -> list[float]:
+    """The simulation's own onsets (``extra.sim_snap_times``, before the annotation
+    jitter) where the trial has them, else its labels."""
+    e = row.get("extra")
+    e = json.loads(e) if isinstance(e, str) else (e or {})
+    return [float(s) for s in e.get("sim_snap_times", labelled)]
 
 
 def main(cfg: Any) -> dict[str, Any]:
@@ -113,7 +164,8 @@ def main(cfg: Any) -> dict[str, Any]:
         ids = split_trials(ds.trials, spec)[str(cfg.subset)]
     test = build_windows(ds, ds.trials.loc[ids], det.channels, proto, int(cfg.seed))
     event = OmegaConf.to_container(cfg.event, resolve=True)
-    result = evaluate(det, test, event, ds.sample_rate_hz)
+    counter = AudioTrials(ds, from_node(ClickCountCfg, cfg.get("latch_counter"), "latch_counter"))
+    result = evaluate(det, test, event, ds.sample_rate_hz, counter)
     if cfg.get("curve"):
         from snapfit.models import operating
 

@@ -23,9 +23,12 @@ from snapfit.loaders import Protocol, SplitSpec, build_windows, split_trials
 from snapfit.loaders import open as open_dataset
 from snapfit.models import get
 from snapfit.models.base import TrainConfig
+from snapfit.models.clickcount import AudioTrials
+from snapfit.models.config import ClickCountCfg
 from snapfit.models.evaluate import evaluate
 from snapfit.models.results import strict_json, summary_line
 from snapfit.models.runlog import open_log
+from snapfit.structured import from_node
 
 
 def _node(cfg: Any, key: str) -> dict[str, Any]:
@@ -104,7 +107,12 @@ def run(cfg: Any, out_dir: Path) -> dict[str, Any]:
             log.close()
     t_fit = time.perf_counter() - t1
     op = operating_point(det, sets["val"], _node(cfg, "event"), prep["dataset"].sample_rate_hz)
-    result = evaluate(det, sets["test"], _node(cfg, "event"), prep["dataset"].sample_rate_hz)
+    counter = AudioTrials(
+        prep["dataset"], from_node(ClickCountCfg, _node(cfg, "latch_counter"), "latch_counter")
+    )
+    result = evaluate(
+        det, sets["test"], _node(cfg, "event"), prep["dataset"].sample_rate_hz, counter
+    )
     epochs = [h for h in history if "train_s" in h]
     result["history"] = history
     result["operating_point"] = op

@@ -1,0 +1,239 @@
+"""Latch counting from the contact microphone's waveform: one click per latch (issue 16).
+
+The 100 Hz probability of a window detector cannot separate latches a few ms apart
+(``latchcount``: it does not dip between them). Every latch's snap-through is its own
+release of the interface force, and the part's modes (``modes`` in ``conf/part``:
+frequency, amplitude decay time tau, amplitude) ring after each release
+(``sim.sensors.modal_sound``); at the microphone's 16 kHz two releases are two clicks
+when the first one's ring has died down enough for the second to stand out.
+
+Onset strength: the waveform's energy in ``frame_ms`` frames every ``hop_ms``, in dB
+(``L``), and its rise over one frame length, ``O[k] = L[k] - L[k - frame/hop]``. A click
+is a local maximum of ``O`` with ``O >= rise_db`` and ``L >= median(L) + level_db``
+(above the trial's background: room, motor, friction). After a click, no other within
+the refractory time
+
+    r = rise_db * ln(10) / 20 * tau_max
+
+where tau_max is the part's slowest mode's decay: by then the first click's ring energy
+(~ exp(-2 t / tau)) has fallen ``rise_db`` below its peak, so a second click of equal
+strength rises more than ``rise_db`` above it and is counted; a rise inside r could be
+the first click's own ring beating and is not. ``r`` is therefore the counter's
+resolution, stated per part: latches whose onsets lie closer than r cannot be counted
+apart by it (``unresolved_pairs``), and an equal-strength pair farther apart can.
+
+Gate (``gate=true``): only clicks inside the 100 Hz detector's snap windows count: where
+p >= its threshold, the window of T rows ending there holds the snap, so a click in
+[(n - T + 1) / rate, (n + 1) / rate] of any such row n. Motor noise, first contact and
+the clicks of a neighbour's gripper outside them are not counted.
+
+Scored with ``latchcount.latch_metrics`` (one detection <-> one onset, latch count,
+``partial`` from the count).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from snapfit.errors import SnapfitError
+from snapfit.models.config import ClickCountCfg
+
+# every trial starts in free space (the synthesis's approach phase lasts longer): its first
+# 0.2 s give the load cell's reading with nothing touching (an assumption for ingested data)
+FREE_S = 0.2
+# a latch snaps through at its peak force: a click while the interface carries less than
+# half the weakest latch's peak (first contact, the part settling) is not a latch's
+LOAD_FRACTION = 0.5
+
+
+def onset_strength(
+    wave: np.ndarray, fs: float, frame_ms: float, hop_ms: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(t_s, L, O): each frame's end time, its energy in dB, its rise over one frame."""
+    x = np.asarray(wave, np.float64)
+    hop = max(1, int(round(hop_ms * 1e-3 * fs)))
+    frame = max(hop, int(round(frame_ms * 1e-3 * fs)))
+    n = (len(x) - frame) // hop + 1
+    if n < 1:
+        return np.zeros(0), np.zeros(0), np.zeros(0)
+    c = np.concatenate([[0.0], np.cumsum(x * x)])
+    ends = np.arange(n) * hop + frame
+    energy = (c[ends] - c[ends - frame]) / frame
+    level = 10.0 * np.log10(energy + 1e-20)
+    lag = max(1, frame // hop)
+    rise = np.full(n, -np.inf)
+    rise[lag:] = level[lag:] - level[:-lag]
+    return ends / fs, level, rise
+
+
+def refractory_s(decay_ms: float, rise_db: float) -> float:
+    """Time for a ring of amplitude decay ``decay_ms`` to lose ``rise_db`` of energy."""
+    return rise_db * math.log(10.0) / 20.0 * decay_ms * 1e-3
+
+
+def part_acoustics(part: str, default_ms: float) -> tuple[float, float | None]:
+    """(slowest mode's decay in ms, weakest latch's peak force in N) of a catalog part;
+    ``(default_ms, None)`` for a part not in the catalog."""
+    from snapfit.sim.part_catalog import PARTS, load_part
+
+    if part not in PARTS:
+        return default_ms, None
+    spec = load_part(part)
+    decay = max((float(m[1]) for m in spec.modes or ()), default=default_ms)
+    peaks = [float(la.f_peak_N) for la in spec.latches]
+    return decay, (min(peaks) if peaks else None)
+
+
+def loaded(load: np.ndarray, rate_hz: float, min_N: float, t: np.ndarray) -> np.ndarray:
+    """Whether the interface carried at least ``min_N`` (above its free-space value, the
+    median of the first ``FREE_S``) at each time ``t``: the load cell's last sample at or
+    before it (its anti-alias lag makes that the load just before the click)."""
+    x = np.asarray(load, np.float64)
+    base = float(np.nanmedian(x[: max(1, int(FREE_S * rate_hz))]))
+    rows = np.clip(np.floor(np.asarray(t) * rate_hz).astype(int), 0, len(x) - 1)
+    return (x[rows] - base) >= min_N
+
+
+def gate_intervals(p: np.ndarray, threshold: float, window: int, rate_hz: float) -> np.ndarray:
+    """[start_s, end_s] rows: the spans that the detector's snap windows cover (merged)."""
+    rows = np.flatnonzero(np.nan_to_num(np.asarray(p, np.float64), nan=-1.0) >= threshold)
+    spans: list[list[float]] = []
+    for n in rows:
+        a, b = (n - window + 1) / rate_hz, (n + 1) / rate_hz
+        if spans and a <= spans[-1][1]:
+            spans[-1][1] = b
+        else:
+            spans.append([a, b])
+    return np.asarray(spans, np.float64).reshape(-1, 2)
+
+
+def pick_clicks(
+    t: np.ndarray, level: np.ndarray, rise: np.ndarray, cfg: ClickCountCfg, refr_s: float
+) -> np.ndarray:
+    """Click times: local maxima of the rise over both thresholds, ``refr_s`` apart."""
+    if len(t) < 3:
+        return np.zeros(0)
+    floor = float(np.median(level))
+    ok = (rise >= cfg.rise_db) & (level >= floor + cfg.level_db)
+    peak = np.zeros(len(t), bool)
+    peak[1:-1] = (rise[1:-1] >= rise[:-2]) & (rise[1:-1] > rise[2:])
+    out: list[float] = []
+    for k in np.flatnonzero(ok & peak):
+        if not out or t[k] - out[-1] >= refr_s:
+            out.append(float(t[k]))
+    return np.asarray(out)
+
+
+def count_clicks(
+    wave: np.ndarray,
+    fs: float,
+    decay_ms: float,
+    cfg: ClickCountCfg,
+    gate: np.ndarray | None = None,
+    load: tuple[np.ndarray, float, float] | None = None,
+) -> np.ndarray:
+    """Latch events (s) in one trial's waveform; only inside ``gate`` spans when given,
+    only under load when ``load`` = (axial load, its rate, min_N) is given."""
+    t, level, rise = onset_strength(wave, fs, cfg.frame_ms, cfg.hop_ms)
+    keep = np.ones(len(t), bool)
+    if load is not None:
+        keep &= loaded(load[0], load[1], load[2], t)
+    refr = resolution_s(decay_ms, cfg)
+    ev = pick_clicks(t, level, np.where(keep, rise, -np.inf), cfg, refr)
+    return ev if gate is None else within(ev, gate)
+
+
+def within(ev: np.ndarray, spans: np.ndarray) -> np.ndarray:
+    """The events that lie inside any of the [start, end] spans."""
+    ev = np.asarray(ev, np.float64)
+    inside = np.zeros(len(ev), bool)
+    for a, b in spans:
+        inside |= (ev >= a) & (ev <= b)
+    return ev[inside]
+
+
+def unresolved_pairs(onsets: Sequence[float], resolution_s: float) -> tuple[int, int]:
+    """(pairs of consecutive onsets closer than ``resolution_s``, pairs) in one trial."""
+    o = np.sort(np.asarray(onsets, np.float64))
+    gaps = np.diff(o)
+    return int((gaps < resolution_s).sum()), len(gaps)
+
+
+def resolution_s(decay_ms: float, cfg: ClickCountCfg) -> float:
+    """The counter's resolution: its refractory time, and never under one frame (two
+    clicks inside one frame are one frame's energy)."""
+    return max(refractory_s(decay_ms, cfg.rise_db), cfg.frame_ms * 1e-3)
+
+
+class AudioTrials:
+    """A dataset's contact-microphone waveforms (``<dataset>/audio/trial-NNNNNN.npz``, as
+    ``snapfit synth audio=true`` writes them) and its axial load, per trial."""
+
+    def __init__(self, ds, cfg: ClickCountCfg) -> None:
+        self.ds, self.cfg = ds, cfg
+        self.dir = Path(ds.path) / "audio"
+
+    @property
+    def available(self) -> bool:
+        return self.dir.is_dir()
+
+    def waveform(self, trial_id: int) -> tuple[np.ndarray, float]:
+        path = self.dir / f"trial-{int(trial_id):06d}.npz"
+        try:
+            with np.load(path) as z:
+                return np.asarray(z[self.cfg.mount], np.float64), float(z["fs"])
+        except FileNotFoundError:
+            raise SnapfitError(
+                "no waveform of this trial (synthesise with audio=true)", path
+            ) from None
+        except (KeyError, ValueError, OSError) as e:
+            raise SnapfitError(f"unreadable waveform file ({e})", path) from None
+
+    def load(self, trial_id: int) -> np.ndarray:
+        return self.ds.read_trial(int(trial_id), ["load_axial"])["load_axial"].to_numpy()
+
+    def events(self, trial_id: int, part: str, gate: np.ndarray | None) -> np.ndarray:
+        """The counter's latch events (s) of one trial (``gate``: None = ungated)."""
+        wave, fs = self.waveform(trial_id)
+        decay, f_peak = part_acoustics(part, self.cfg.default_decay_ms)
+        load = None
+        if f_peak is not None and "load_axial" in self.ds.channel_names:
+            load = (self.load(trial_id), float(self.ds.sample_rate_hz), LOAD_FRACTION * f_peak)
+        return count_clicks(wave, fs, decay, self.cfg, gate, load)
+
+
+def acoustic_metrics(
+    gated: list,
+    ungated: list,
+    pairs: dict[str, list[int]],
+    res_ms: dict[str, float],
+    tolerance_s: float,
+    early_s: float,
+) -> dict:
+    """The ``latches.acoustic`` block: the gated counter scored as ``latch_metrics``, the
+    ungated one's summary, and per part the resolution and the share of consecutive onset
+    pairs closer than it (which no setting of this counter can count apart)."""
+    from snapfit.models.latchcount import latch_metrics
+
+    out = latch_metrics(gated, tolerance_s, early_s)
+    out["rule"] = (
+        "clicks of the contact microphone (models/clickcount.py): 10 dB rise over one frame, "
+        "refractory = resolution from the slowest part mode, under load, in the detector's "
+        "snap windows"
+    )
+    u = latch_metrics(ungated, tolerance_s, early_s)
+    out["ungated"] = {k: v for k, v in u.items() if k not in ("per_part", "rule")}
+    out["ungated"]["per_part"] = {
+        p: {k: c[k] for k in ("count_accuracy", "partial_precision", "partial_recall")}
+        for p, c in u["per_part"].items()
+    }
+    for p, c in out["per_part"].items():
+        n_close, n = pairs.get(p, [0, 0])
+        c["resolution_ms"] = res_ms.get(p)
+        c["onset_pairs"] = n
+        c["unresolved_pairs"] = n_close / n if n else None
+    return out
