@@ -1,0 +1,103 @@
+"""The acoustic latch counter (models/clickcount.py): resolution, scoring, a real trial."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from snapfit.dataset import open_dataset
+from snapfit.errors import SnapfitError
+from snapfit.models.clickcount import (
+    AudioTrials,
+    count_clicks,
+    gate_intervals,
+    part_acoustics,
+    resolution_s,
+    unresolved_pairs,
+)
+from snapfit.models.config import ClickCountCfg
+from snapfit.models.latchcount import LatchTrial, latch_metrics
+from snapfit.models.metrics import TrialEvents
+from snapfit.sim.sensors import modal_sound
+
+FS = 16000
+COVER = "battery_cover_2latch"
+
+
+def _two_clicks(gap_ms: int, modes, seed: int = 0) -> np.ndarray:
+    """The microphone's waveform of two 3 N interface-force steps ``gap_ms`` apart, through
+    the simulation's own modal synthesis (1 kHz force), over a faint room noise."""
+    force = np.zeros(400)
+    force[100:] += 3.0
+    force[100 + gap_ms :] += 3.0
+    rng = np.random.default_rng(seed)
+    wave, _ = modal_sound(force, np.zeros_like(force), modes, rng, FS)
+    return wave + rng.normal(0.0, 3e-4, len(wave))
+
+
+def test_two_clicks_separate_above_the_resolution_and_merge_below_it():
+    cfg = ClickCountCfg()
+    decay, _ = part_acoustics(COVER, cfg.default_decay_ms)
+    modes = [[1520, 4.2, 1.0], [2480, 2.6, 0.5]]  # conf/part/battery_cover_2latch.yaml
+    res_ms = 1e3 * resolution_s(decay, cfg)
+    assert res_ms == pytest.approx(10.0 * np.log(10) / 20 * 4.2, rel=1e-6)  # 4.8 ms
+    for gap in (6, 10, 24):  # above the resolution: two
+        ev = count_clicks(_two_clicks(gap, modes), FS, decay, cfg)
+        assert len(ev) == 2, (gap, ev)
+        assert ev[1] - ev[0] == pytest.approx(gap * 1e-3, abs=1.5e-3)
+    for gap in (1, 2, 3):  # below it: one
+        assert len(count_clicks(_two_clicks(gap, modes), FS, decay, cfg)) == 1, gap
+    assert unresolved_pairs([1.0, 1.003, 1.02], res_ms * 1e-3) == (1, 2)
+
+
+def test_one_detection_is_never_credited_to_two_onsets():
+    # two latches 4 ms apart, one click between them: one latch found, the count is wrong
+    one = LatchTrial(TrialEvents(0, "b", [1.000, 1.004], 5.0, [1.002]), 2, "success")
+    m = latch_metrics([one], tolerance_s=0.5, early_s=0.05)
+    assert m["recall"] == pytest.approx(0.5)
+    assert m["per_part"]["b"]["count_accuracy"] == 0.0
+    assert m["per_part"]["b"]["fp"] == 1  # read as partial: 1 of 2
+
+
+def test_a_synthesized_two_latch_trial_counts_two(tmp_path):
+    from snapfit.synth import synthesize
+
+    opts = {
+        "n_trials": 1,
+        "workers": 1,
+        "parts": [COVER],
+        "seed": 2,  # trial 0 of seed 2 seats both hooks (success, `complete`)
+        "audio": True,
+        "progress": False,
+        "speeds_mm_s": [40.0, 60.0],
+        "approach_s": [0.5, 0.55],
+        "misalign_sd_mm": 0.2,
+    }
+    ds = open_dataset(synthesize(opts, tmp_path / "cover"))
+    row = ds.trials.iloc[0]
+    extra = json.loads(row["extra"])
+    assert extra["verdict"] == "complete" and len(row["snap_times"]) == 2
+    # an ideal 100 Hz detector: p = 1 in every row whose 50-row window holds an onset
+    n, T = int(row["n_samples"]), 50
+    p = np.zeros(n)
+    rows = (np.asarray(extra["sim_snap_times"]) * ds.sample_rate_hz).astype(int)
+    p[rows.min() : min(n, rows.max() + T)] = 1.0
+    gate = gate_intervals(p, 0.5, T, ds.sample_rate_hz)
+    audio = AudioTrials(ds, ClickCountCfg())
+    ev = audio.events(int(row["trial_id"]), COVER, gate)
+    assert len(ev) == 2, ev
+    trial = LatchTrial(TrialEvents(0, COVER, list(row["snap_times"]), 5.0, list(ev)), 2, "success")
+    assert latch_metrics([trial], tolerance_s=0.5, early_s=0.05)["recall"] == 1.0
+    # a missing waveform file is one sentence naming it
+    (tmp_path / "cover" / "audio" / "trial-000000.npz").unlink()
+    with pytest.raises(SnapfitError, match="trial-000000.npz: no waveform"):
+        audio.waveform(0)
+
+
+def test_counter_config_is_range_checked():
+    with pytest.raises(SnapfitError, match="latch_counter.mount"):
+        ClickCountCfg(mount="wrist")
+    with pytest.raises(SnapfitError, match="latch_counter.frame_ms"):
+        ClickCountCfg(frame_ms=0.0)
