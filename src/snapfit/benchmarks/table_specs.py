@@ -165,7 +165,8 @@ SPECS: tuple[TableSpec, ...] = (
         "latches",
         "Latch counting on multi-latch parts: count accuracy and partial precision/recall "
         "per part (hysteresis events, snapfit/models/latchcount.py; with waveforms also "
-        "the acoustic counter, snapfit/models/clickcount.py, acoustic.*; issue 16)",
+        "the acoustic counter, snapfit/models/clickcount.py, acoustic.*; partial from the "
+        "post-insertion state, snapfit/models/verify.py, verify.*; issue 16)",
         "window",
         columns=("f1",),
         rows=("snapnet", "cnn1d"),
@@ -192,6 +193,11 @@ SPECS: tuple[TableSpec, ...] = (
             ),
             "acoustic.ungated.count_accuracy",
             "acoustic.ungated.false_alarms_per_min",
+            *(
+                f"verify.per_part.{p}.{m}"
+                for p in MULTI_LATCH_PARTS
+                for m in ("partial_precision", "partial_recall")
+            ),
         ),
         event_part="latches",
     ),

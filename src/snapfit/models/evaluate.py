@@ -110,6 +110,24 @@ def evaluate(
     return out
 
 
+def heard_counts(
+    det: Detector, ws: WindowSet, audio: AudioTrials | None, rate_hz: float
+) -> dict[int, int]:
+    """Per trial of ``ws``: the latch events the counter hears (the acoustic counter in
+    the detector's snap windows where the dataset has waveforms, else the hysteresis
+    events of the probability), for ``verify``."""
+    out = {}
+    for tid in sorted(ws.trial_rows):
+        ps = stream_probabilities(det, ws.trial(tid))
+        if audio is not None and audio.available:
+            part = str(ws.trials.set_index("trial_id").loc[tid, "part"])
+            gate = gate_intervals(ps, det.threshold, det.window, rate_hz)
+            out[int(tid)] = len(audio.events(int(tid), part, gate))
+        else:
+            out[int(tid)] = len(latch_events(ps, det.threshold))
+    return out
+
+
 def _exact_onsets(row: Any, labelled: list[float]) -> list[float]:
     """The simulation's own onsets (``extra.sim_snap_times``, before the annotation
     jitter) where the trial has them, else its labels."""

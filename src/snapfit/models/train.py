@@ -25,9 +25,11 @@ from snapfit.models import get
 from snapfit.models.base import TrainConfig
 from snapfit.models.clickcount import AudioTrials
 from snapfit.models.config import ClickCountCfg
-from snapfit.models.evaluate import evaluate
+from snapfit.models.evaluate import evaluate, heard_counts
+from snapfit.models.latchcount import expected_latches
 from snapfit.models.results import strict_json, summary_line
 from snapfit.models.runlog import open_log
+from snapfit.models.verify import verify
 from snapfit.structured import from_node
 
 
@@ -36,6 +38,12 @@ def _node(cfg: Any, key: str) -> dict[str, Any]:
     if v is None:
         return {}
     return OmegaConf.to_container(v, resolve=True) if isinstance(v, DictConfig) else dict(v)
+
+
+def _multi_latch(ws: Any) -> bool:
+    """Whether a split holds trials of a part with several latches."""
+    extras = ws.trials["extra"] if ws.trials is not None and "extra" in ws.trials else []
+    return any(expected_latches(e) > 1 for e in extras)
 
 
 def as_config(cfg: Any) -> DictConfig:
@@ -110,9 +118,14 @@ def run(cfg: Any, out_dir: Path) -> dict[str, Any]:
     counter = AudioTrials(
         prep["dataset"], from_node(ClickCountCfg, _node(cfg, "latch_counter"), "latch_counter")
     )
-    result = evaluate(
-        det, sets["test"], _node(cfg, "event"), prep["dataset"].sample_rate_hz, counter
-    )
+    rate = prep["dataset"].sample_rate_hz
+    result = evaluate(det, sets["test"], _node(cfg, "event"), rate, counter)
+    if _multi_latch(sets["test"]):  # assembly verification from the post-insertion state
+        result["latches"]["verify"] = verify(
+            prep["dataset"],
+            heard_counts(det, sets["train"], counter, rate),
+            heard_counts(det, sets["test"], counter, rate),
+        )
     epochs = [h for h in history if "train_s" in h]
     result["history"] = history
     result["operating_point"] = op
