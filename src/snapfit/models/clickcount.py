@@ -22,10 +22,15 @@ the first click's own ring beating and is not. ``r`` is therefore the counter's
 resolution, stated per part: latches whose onsets lie closer than r cannot be counted
 apart by it (``unresolved_pairs``), and an equal-strength pair farther apart can.
 
-Gate (``gate=true``): only clicks inside the 100 Hz detector's snap windows count: where
-p >= its threshold, the window of T rows ending there holds the snap, so a click in
-[(n - T + 1) / rate, (n + 1) / rate] of any such row n. Motor noise, first contact and
-the clicks of a neighbour's gripper outside them are not counted.
+Under load: a latch releases at its peak force, so a click counts only while the load
+cell reads at least half the part's weakest latch force above its free-space value
+(first contact and the part settling are quieter in force).
+
+Gate: only clicks inside the 100 Hz detector's snap windows count: where p >= its
+threshold, the window of T rows ending there holds the snap, so a click in
+[(n - T + 1) / rate, (n + 1) / rate] of any such row n. Motor noise, the gripper and the
+clicks of a neighbour's gripper outside them are not counted (``acoustic.ungated``
+scores the counter without the gate).
 
 Scored with ``latchcount.latch_metrics`` (one detection <-> one onset, latch count,
 ``partial`` from the count).

@@ -105,7 +105,8 @@ class EventCfg:
 @dataclass
 class ClickCountCfg:
     """The acoustic latch counter (``models/clickcount.py``; ``latch_counter.*``): runs
-    wherever the dataset holds waveforms (``snapfit synth audio=true`` -> ``<ds>/audio``)."""
+    wherever the dataset holds waveforms (``snapfit synth audio=true`` -> ``<ds>/audio``);
+    scored inside the detector's snap windows, and without them (``acoustic.ungated``)."""
 
     mount: str = "interface"  # which contact microphone (synth writes interface, gripper)
     # 2 ms frames: about two periods of the catalog's lowest part mode (bezel, 928 Hz), so
@@ -119,7 +120,6 @@ class ClickCountCfg:
     rise_db: float = 10.0
     level_db: float = 10.0
     default_decay_ms: float = 5.0  # a part outside the catalog (no modes): assumed
-    gate: bool = True  # count only inside the 100 Hz detector's snap windows
 
     def __post_init__(self) -> None:
         _at_least("latch_counter", 0, rise_db=self.rise_db, level_db=self.level_db)

@@ -117,10 +117,11 @@ def heard_counts(
     the detector's snap windows where the dataset has waveforms, else the hysteresis
     events of the probability), for ``verify``."""
     out = {}
+    parts = ws.trials.set_index("trial_id")["part"]
     for tid in sorted(ws.trial_rows):
         ps = stream_probabilities(det, ws.trial(tid))
         if audio is not None and audio.available:
-            part = str(ws.trials.set_index("trial_id").loc[tid, "part"])
+            part = str(parts.loc[tid])
             gate = gate_intervals(ps, det.threshold, det.window, rate_hz)
             out[int(tid)] = len(audio.events(int(tid), part, gate))
         else:

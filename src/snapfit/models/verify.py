@@ -23,18 +23,18 @@ from typing import Any
 
 import numpy as np
 
-# the hold: still = the arm's summed joint speed under 0.03 rad/s (its encoder noise at
-# rest is ~0.005: dataset rows at rest), for at most 0.5 s (the shortest dwell the
-# synthesis draws is longer; assumed for recorded data)
+# the hold: still = the arm's summed joint speed under 0.03 rad/s (at rest the dataset's
+# rows read ~0.003-0.007, encoder noise), for at most 0.5 s (the synthesis holds the part
+# 0.5-2.5 s after the stop, conf/scenario/bench_cell.yaml; assumed for recorded data)
 STILL_RAD_S = 0.03
 HOLD_S = 0.5
 FEATURES = ("hold_axial_N", "hold_shear_N", "hold_pad_moment", "heard_fraction")
 
 
-def hold_features(x: Any, rate_hz: float, n_joints: int | None = None) -> np.ndarray:
+def hold_features(x: Any, rate_hz: float) -> np.ndarray:
     """The hold's axial load, shear load and pad difference (NaN when the arm never
     comes to rest after its peak load). ``x``: a trial's rows (a DataFrame)."""
-    joints = [c for c in x.columns if c.startswith("joint_vel_")][: n_joints or None]
+    joints = [c for c in x.columns if c.startswith("joint_vel_")]
     speed = np.abs(x[joints].to_numpy(np.float64)).sum(axis=1)
     axial = x["load_axial"].to_numpy(np.float64)
     still = speed < STILL_RAD_S
@@ -118,6 +118,7 @@ def verify(ds: Any, train: dict[int, int], test: dict[int, int]) -> dict[str, An
     if any(c not in ds.channel_names for c in NEEDS):
         return None
     meta = ds.trials.set_index("trial_id", drop=False)
+    columns = [*NEEDS, *(c for c in ds.channel_names if c.startswith("joint_vel_"))]
 
     def rows(heard: dict[int, int]):
         X, y, parts = [], [], []
@@ -126,7 +127,7 @@ def verify(ds: Any, train: dict[int, int], test: dict[int, int]) -> dict[str, An
             expected = expected_latches(row.get("extra"))
             if expected < 2:
                 continue
-            x = ds.read_trial(int(tid))
+            x = ds.read_trial(int(tid), columns)
             X.append([*hold_features(x, float(ds.sample_rate_hz)), n / expected])
             y.append(str(row["outcome"]) == "partial")
             parts.append(str(row["part"]))
