@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import json
+import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from snapcli import tiny_run_cfg
 from snapfit.dataset import open_dataset
 from snapfit.errors import SnapfitError
 from snapfit.models.clickcount import (
@@ -61,21 +64,28 @@ def test_one_detection_is_never_credited_to_two_onsets():
     assert m["per_part"]["b"]["fp"] == 1  # read as partial: 1 of 2
 
 
-def test_a_synthesized_two_latch_trial_counts_two(tmp_path):
+@pytest.fixture(scope="module")
+def covers(tmp_path_factory) -> Path:
+    """Six synthesized covers with waveforms (~4 s): trial 0 seats both hooks (success,
+    ``complete``), trial 2 one of them (``partial 1/2``, in the training split)."""
     from snapfit.synth import synthesize
 
     opts = {
-        "n_trials": 1,
+        "n_trials": 6,
         "workers": 1,
         "parts": [COVER],
-        "seed": 2,  # trial 0 of seed 2 seats both hooks (success, `complete`)
+        "seed": 2,
         "audio": True,
         "progress": False,
         "speeds_mm_s": [40.0, 60.0],
         "approach_s": [0.5, 0.55],
         "misalign_sd_mm": 0.2,
     }
-    ds = open_dataset(synthesize(opts, tmp_path / "cover"))
+    return synthesize(opts, tmp_path_factory.mktemp("covers") / "ds")
+
+
+def test_a_synthesized_two_latch_trial_counts_two(covers, tmp_path):
+    ds = open_dataset(covers)
     row = ds.trials.iloc[0]
     extra = json.loads(row["extra"])
     assert extra["verdict"] == "complete" and len(row["snap_times"]) == 2
@@ -91,9 +101,24 @@ def test_a_synthesized_two_latch_trial_counts_two(tmp_path):
     trial = LatchTrial(TrialEvents(0, COVER, list(row["snap_times"]), 5.0, list(ev)), 2, "success")
     assert latch_metrics([trial], tolerance_s=0.5, early_s=0.05)["recall"] == 1.0
     # a missing waveform file is one sentence naming it
-    (tmp_path / "cover" / "audio" / "trial-000000.npz").unlink()
+    shutil.copytree(covers, tmp_path / "copy")
+    (tmp_path / "copy" / "audio" / "trial-000000.npz").unlink()
     with pytest.raises(SnapfitError, match="trial-000000.npz: no waveform"):
-        audio.waveform(0)
+        AudioTrials(open_dataset(tmp_path / "copy"), ClickCountCfg()).waveform(0)
+
+
+def test_every_training_run_scores_the_counter_and_the_verifier(covers, tmp_path):
+    from snapfit.models.train import run
+
+    cfg = tiny_run_cfg(covers, {"name": "threshold"})
+    cfg["split"] = {"name": "random"}  # the stored split: the partial cover trains
+    m = run(cfg, tmp_path / "r")["latches"]
+    a = m["acoustic"]["per_part"][COVER]
+    assert a["resolution_ms"] == pytest.approx(4.835, abs=1e-3)
+    assert a["trials"] == 1 and a["onset_pairs"] == 1 and a["unresolved_pairs"] in (0.0, 1.0)
+    assert "count_accuracy" in m["acoustic"]["ungated"]
+    v = m["verify"]
+    assert v["train_partial"] == 1 and v["per_part"][COVER]["trials"] == 1
 
 
 def test_counter_config_is_range_checked():
