@@ -116,6 +116,7 @@ def test_every_training_run_scores_the_counter_and_the_verifier(covers, tmp_path
     a = m["acoustic"]["per_part"][COVER]
     assert a["resolution_ms"] == pytest.approx(4.835, abs=1e-3)
     assert a["trials"] == 1 and a["onset_pairs"] == 1 and a["unresolved_pairs"] in (0.0, 1.0)
+    assert a["count_ceiling"] == 1.0 - a["unresolved_pairs"]  # one trial, one pair
     assert "count_accuracy" in m["acoustic"]["ungated"]
     v = m["verify"]
     assert v["train_partial"] == 1 and v["per_part"][COVER]["trials"] == 1

@@ -189,6 +189,7 @@ SPECS: tuple[TableSpec, ...] = (
                     "partial_recall",
                     "resolution_ms",
                     "unresolved_pairs",
+                    "count_ceiling",
                 )
             ),
             "acoustic.ungated.count_accuracy",

@@ -220,8 +220,10 @@ def acoustic_metrics(
     early_s: float,
 ) -> dict:
     """The ``latches.acoustic`` block: the gated counter scored as ``latch_metrics``, the
-    ungated one's summary, and per part the resolution and the share of consecutive onset
-    pairs closer than it (which no setting of this counter can count apart)."""
+    ungated one's summary, and per part the resolution, the share of consecutive onset
+    pairs closer than it (which this counter cannot count apart) and the count accuracy
+    it could at best reach (the share of trials without such a pair). ``pairs``: per part
+    [close pairs, pairs, trials with a close pair, trials]."""
     from snapfit.models.latchcount import latch_metrics
 
     out = latch_metrics(gated, tolerance_s, early_s)
@@ -237,8 +239,10 @@ def acoustic_metrics(
         for p, c in u["per_part"].items()
     }
     for p, c in out["per_part"].items():
-        n_close, n = pairs.get(p, [0, 0])
+        n_close, n, n_trials_close, n_trials = pairs.get(p, [0, 0, 0, 0])
         c["resolution_ms"] = res_ms.get(p)
         c["onset_pairs"] = n
         c["unresolved_pairs"] = n_close / n if n else None
+        # a trial with an unresolved pair cannot be counted right by this counter
+        c["count_ceiling"] = 1.0 - n_trials_close / n_trials if n_trials else None
     return out

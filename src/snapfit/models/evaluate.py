@@ -83,9 +83,11 @@ def evaluate(
             res = resolution_s(part_acoustics(part, audio.cfg.default_decay_ms)[0], audio.cfg)
             res_ms[part] = 1e3 * res
             close, n = unresolved_pairs(_exact_onsets(row, onsets), res)
-            c = pairs.setdefault(part, [0, 0])
+            c = pairs.setdefault(part, [0, 0, 0, 0])  # close pairs, pairs, such trials, trials
             c[0] += close
             c[1] += n
+            c[2] += int(close > 0)
+            c[3] += 1
         for key, thr in thresholds.items():
             rows = detect_events(ps, thr, rate_hz, refr)
             trials[key].append(
