@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -80,6 +81,7 @@ def refractory_s(decay_ms: float, rise_db: float) -> float:
     return rise_db * math.log(10.0) / 20.0 * decay_ms * 1e-3
 
 
+@lru_cache(maxsize=64)  # read once per part, not per trial
 def part_acoustics(part: str, default_ms: float) -> tuple[float, float | None]:
     """(slowest mode's decay in ms, weakest latch's peak force in N) of a catalog part;
     ``(default_ms, None)`` for a part not in the catalog."""
