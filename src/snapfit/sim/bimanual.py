@@ -30,7 +30,7 @@ from snapfit.sim import sensors
 from snapfit.sim.impedance import CartesianImpedance
 from snapfit.sim.latches import make_law, tilt_coupling
 from snapfit.sim.layout import Layout
-from snapfit.sim.pad import LawDamper, damper_xml, slide_xml
+from snapfit.sim.pad import FAR_M, LawDamper, damper_xml, friction_xml, slide_xml
 from snapfit.sim.parts import PartSpec
 from snapfit.sim.robots import RobotSpec, arm_xml, load_robot
 
@@ -136,8 +136,9 @@ def build_xml(
         '<geom type="cylinder" size="0.02 0.0015" pos="0 0 -0.0015" contype="0" '
         'conaffinity="0" mass="0" rgba=".55 .75 .95 .7"/>'
     )
-    if part.pad is not None:  # the law's damper acts between the part and the mate's entry
-        rim += '<site name="mate_if"/>'
+    if part.pad is not None:  # the law's damper acts between the part and the mate's entry,
+        # its dry friction on a tendon to a site deep along u (the mate's -z: sim/pad.py)
+        rim += f'<site name="mate_if"/><site name="mate_far" pos="0 0 {-FAR_M:g}"/>'
     bodies = _part_body("mate", mate_pos, q_mate, part.mate_mass_kg, rim)
     m_free = part.mass_kg if part.pad is None else PART_FREE_KG
     bodies += _part_body("part", np.array(lay.fixture_insert), q_part, m_free, part_geoms)
@@ -173,6 +174,7 @@ def build_xml(
     )
     # u is -z of the mate's frame: the damper's gear
     damper = "" if part.pad is None else damper_xml("law_damper", f"{pn}_if", "mate_if", -1.0)
+    tendon = "" if part.pad is None else friction_xml("law_friction", f"{pn}_if", "mate_far")
     xml = f"""<mujoco model="snapfit-bimanual-{part.name}">
 <compiler angle="radian" autolimits="true"/>
 <option timestep="{TIMESTEP}" integrator="implicitfast" gravity="0 0 -9.81">
@@ -187,6 +189,7 @@ def build_xml(
 {bodies}
 </worldbody>
 <equality>{eq}</equality>
+{tendon}
 <actuator>
 {a1.actuator_xml}
 {a2.actuator_xml}
@@ -356,11 +359,12 @@ class BimanualWorld:
         n = self.specs[HOLD].n_joints
         self.hold_dof = slice(int(m.jnt_dofadr[jid]), int(m.jnt_dofadr[jid]) + n)
         self.hold_qadr = slice(int(m.jnt_qposadr[jid]), int(m.jnt_qposadr[jid]) + n)
-        self.law = make_law(self.part, stick_slip=self.stick_slip)
+        on_pads = self.part.pad is not None
+        self.law = make_law(self.part, stick_slip=self.stick_slip, dry_friction=on_pads)
         self.damper = None
-        if self.part.pad is not None:  # the part's mass and the law's force ride on the pads
+        if on_pads:  # the part's mass and the law's force ride on the pads
             pn = f"{PREFIX[INSERT]}pad"
-            self.damper = LawDamper.of(m, "law_damper", pn)
+            self.damper = LawDamper.of(m, "law_damper", pn, "law_friction")
             self.part_id = m.body(pn).id  # its origin is the part's interface point
         # a multi-latch part: its latch points' depths and moment (sim/latches.py); the
         # mate's z faces the part, so its insertion axis is -z in its own frame
@@ -442,10 +446,13 @@ class BimanualWorld:
             self.tilted.apply(d, 1.0, mate_is_mocap=False)  # arm 1 holds the mate
         it = self.iface
         it.tilt = tilt
-        it.depth, it.vel, it.lat, it.force, it.lat_force = x, v, (lat_x, lat_y), f, (fx, fy)
+        # the axial force includes the dry friction (on pads: the solver's, one step late)
+        f_axial = f + (self.law.dry_N if self.damper is not None else 0.0)
+        it.depth, it.vel, it.lat, it.force, it.lat_force = x, v, (lat_x, lat_y), f_axial, (fx, fy)
         F = -f * u + fx * R[:, 0] + fy * R[:, 1]  # on the part: pushed back out, centred
-        if self.damper is not None:  # on arm 2's pads: the law's viscous part implicit
-            F = self.damper.explicit(self.model, d, F, self.law.last_damping, u)
+        if self.damper is not None:  # on arm 2's pads: the law's viscous part implicit,
+            # its Coulomb friction as MuJoCo's dry friction (sim/pad.py)
+            F = self.damper.explicit(self.model, d, F, self.law.last_damping, u, self.law.coulomb_N)
         d.xfrc_applied[self.part_id, :3] = F
         d.xfrc_applied[self.mate, :3] = -F
 
@@ -460,8 +467,11 @@ class BimanualWorld:
                 # the pads carry only the part's weight in transport (micrometres); their
                 # joint is freed for the insertion, once the grasp weld has long settled
                 self.data.eq_active[self.eq["pad_lock"]] = 0
+                self.damper.weigh(m, d)  # the part is on the mate's axis now (sim/pad.py)
             self._interface()
         mujoco.mj_step2(m, d)
+        if self.contact_on and self.damper is not None:
+            self.law.dry_N = self.damper.dry_force(d)
         self.t += TIMESTEP
 
     # -- for the episode log ------------------------------------------------------------

@@ -225,7 +225,9 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
     elif spec.static_ratio is not None:
         part = part.scaled(friction_over={"static_ratio": spec.static_ratio})
     seated_already = spec.variant == "already_seated"
-    law = make_law(part, pre_seated=seated_already, tap=spec.contact_tap)
+    law = make_law(
+        part, pre_seated=seated_already, tap=spec.contact_tap, dry_friction=w.damper is not None
+    )
     K = tuple(spec.stiffness or w.robot.collect_stiffness)
     rng = np.random.default_rng([spec.seed, spec.trial_id, 3])
     tl, ev = spec.timeline, spec.events
@@ -259,6 +261,8 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
         mujoco.mju_quatZ2Vec(d.mocap_quat[w.pusher_mocap], u)
         d.qpos[m.jnt_qposadr[m.joint("pusher").id]] = 0.0
     mujoco.mj_forward(m, d)
+    if w.damper is not None:  # the dry-friction tendon along u, weighed (sim/pad.py)
+        w.damper.aim(m, d, u)
     tilted = approach_axis(law, d, w, u, spec.approach_tilt_rad)  # None: the 1-D law
 
     # the target may run ahead of the tool by the impedance lag at the guard force
@@ -376,7 +380,9 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
         fpz = -f_ax * uz * held
         if w.damper is not None:  # on grasp pads: the law's viscous part implicit (sim/pad.py)
             f_part = np.array((fpx, fpy, fpz))
-            xf[pb, :3] = w.damper.explicit(m, d, f_part, law.last_damping * held, u)
+            xf[pb, :3] = w.damper.explicit(
+                m, d, f_part, law.last_damping * held, u, law.coulomb_N * held
+            )
         else:
             xf[pb, 0] = fpx
             xf[pb, 1] = fpy
@@ -395,6 +401,10 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
             d.qfrc_applied[:nj] += r_amp * np.sin(r_freq * q + r_phase) - r_zero
             d.qfrc_applied[:nj] += chatter_steps[k]
         mujoco.mj_step2(m, d)
+        if w.damper is not None:  # the dry friction the solver applied (sim/pad.py)
+            law.dry_N = w.damper.dry_force(d)
+            f_ax += law.dry_N / held if held > 0.0 else 0.0  # logged with the law's force
+            fpx, fpy, fpz = fpx - law.dry_N * ux, fpy - law.dry_N * uy, fpz - law.dry_N * uz
         sens[k] = d.sensordata
         tau_app[k] = d.qfrc_applied[:nj]
         row = phys[k]

@@ -45,7 +45,9 @@ from typing import Any
 from snapfit.sim.pad import Pad
 
 END_TYPES = ("barrier", "none", "spring_return")
-V_EPS = 0.004  # m/s: smoothing of sign(v) in Coulomb friction (stable at dt = 1 ms)
+# m/s: smoothing of sign(v) in Coulomb friction applied from Python (stable at dt = 1 ms);
+# a part on grasp pads gets MuJoCo's dry friction instead (``dry_friction``, sim/pad.py)
+V_EPS = 0.004
 
 
 @dataclass(frozen=True)
@@ -173,6 +175,13 @@ class SnapLaw:
     # N s/m: the last step's axial force that is viscous (friction as force / v, walls' c),
     # for a part on grasp pads (``sim.pad``, which integrates it implicitly)
     last_damping: float = 0.0
+    # a part on grasp pads (sim/pad.py): the Coulomb friction is the world's (MuJoCo's dry
+    # friction on the part-mate tendon), not in ``step``'s force. ``coulomb_N``: this step's
+    # friction limit, for the world; ``dry_N``: the friction force the world's last step
+    # applied (axial, N), which the force bookkeeping (``f_max``, fracture) adds, one step late
+    dry_friction: bool = False
+    coulomb_N: float = 0.0
+    dry_N: float = 0.0
 
     def __post_init__(self) -> None:
         p = self.part
@@ -229,16 +238,26 @@ class SnapLaw:
     def n_passed(self) -> int:
         return sum(self._passed)
 
-    def _friction(self, v: float, extra_normal: float) -> float:
+    def _coulomb(self, v: float, extra_normal: float) -> float:
+        """The Coulomb friction's magnitude at speed ``v``."""
         fc = self._fc + 0.3 * extra_normal  # lateral load adds sliding friction (mu ~0.3)
         if self._fs != 1.0:
             # Stribeck: static friction above kinetic at low speed -> stick-slip
             fc *= 1.0 + (self._fs - 1.0) * math.exp(-((v / 0.01) ** 2))
-        return fc * math.tanh(v / V_EPS) + self._fv * v
+        return fc
+
+    def _friction(self, v: float, extra_normal: float) -> float:
+        """The friction force ``step`` applies: viscous, plus the smoothed Coulomb part
+        unless the world applies that as dry friction (``dry_friction``)."""
+        if self.dry_friction:
+            return self._fv * v
+        return self._coulomb(v, extra_normal) * math.tanh(v / V_EPS) + self._fv * v
 
     def _friction_secant(self, v: float, extra_normal: float) -> float:
         """_friction(v) / v (its limit at v = 0): friction as a viscosity, which a part on
         grasp pads can take implicitly (``sim.pad``) and so never overshoot through v = 0."""
+        if self.dry_friction:
+            return self._fv
         if abs(v) > 1e-9:
             return self._friction(v, extra_normal) / v
         return (self._fc + 0.3 * extra_normal) * self._fs / V_EPS + self._fv
@@ -259,6 +278,7 @@ class SnapLaw:
         tap = self._tap(t) if self.tap else 0.0
         self.last_tap = tap
         self.last_damping = 0.0
+        self.coulomb_N = 0.0
         if self.pre_seated:
             x = x + self._x0 if x > 0.0 else x
         if (
@@ -292,6 +312,7 @@ class SnapLaw:
         engaged = min(1.0, x / self._lead_in) if self._lead_in > 0.0 else 1.0
         if self._geo is not None:
             f, fx, fy = self._contact(x, v, lat_x, lat_y)
+            lat_load = 0.0
             f += engaged * self._friction(v, 0.0)
             self.last_damping = self._contact_damping + engaged * self._friction_secant(v, 0.0)
         else:
@@ -300,8 +321,10 @@ class SnapLaw:
             lat_load = math.hypot(fx, fy)
             f = engaged * self._friction(v, lat_load)
             self.last_damping = engaged * self._friction_secant(v, lat_load)
+        if self.dry_friction:
+            self.coulomb_N = engaged * self._coulomb(v, lat_load)
         f += self._latches_and_end(x, v, t)
-        self._track(f + tap, t)
+        self._track(f + tap + (self.dry_N if self.dry_friction else 0.0), t)
         if x < self._lead_in:
             self.f_lead_in_max = max(self.f_lead_in_max, f + tap)
         return f + tap, fx, fy

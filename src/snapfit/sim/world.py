@@ -18,7 +18,7 @@ from functools import cache
 import mujoco
 import numpy as np
 
-from snapfit.sim.pad import LawDamper, damper_xml, slide_xml
+from snapfit.sim.pad import LawDamper, damper_xml, friction_xml, slide_xml
 from snapfit.sim.part_catalog import load_part
 from snapfit.sim.parts import PartSpec
 from snapfit.sim.robots import RobotSpec, arm_xml, load_robot, sensor_count
@@ -64,17 +64,21 @@ def _payload(
 
 def build_xml(robot: RobotSpec, part: PartSpec, role: str) -> str:
     tl = robot.gripper["tool_length"]
-    extra_act = ""
+    extra_act = tendon = mate_far = ""
     if role == "insert":
         # held on the grasp pads (if the part has them): a slide joint along the tool axis
         joint = ""
         if part.pad is not None:  # its site carries the law's damper (the mate is fixed)
             joint = slide_xml("pad", part.pad, part.mass_kg) + '<site name="part_if"/>'
             extra_act = damper_xml("law_damper", "part_if", None, 1.0)
+            # its dry friction: a tendon to a site FAR_M along u in the mate (the trial
+            # places it: ``place_far_site``; sim/pad.py)
+            tendon = friction_xml("law_friction", "part_if", "mate_far")
+            mate_far = '<site name="mate_far"/>'
         payload = _payload("part", part.mass_kg, 0.008, tl, ".9 .3 .2 1", joint)
         other = (
             '<body name="mate" mocap="true"><geom type="cylinder" size="0.012 0.02" '
-            'pos="0 0 -0.02" contype="0" conaffinity="0" rgba=".2 .7 .3 1"/></body>'
+            f'pos="0 0 -0.02" contype="0" conaffinity="0" rgba=".2 .7 .3 1"/>{mate_far}</body>'
         )
     else:
         payload = _payload("mate", part.mate_mass_kg, 0.012, tl, ".2 .7 .3 1")
@@ -107,6 +111,7 @@ def build_xml(robot: RobotSpec, part: PartSpec, role: str) -> str:
 {body}
 {other}
 </worldbody>
+{tendon}
 <actuator>
 {act}
 {extra_act}
@@ -201,7 +206,7 @@ def build_world(robot: str | RobotSpec, part: str | PartSpec, role: str = "inser
         loadcell_site=model.site("loadcell").id,
         tool_mass=float(model.body_subtreemass[lc]),
         n_arm_sensors=sensor_count(spec.n_joints),
-        damper=LawDamper.of(model, "law_damper", "part")
+        damper=LawDamper.of(model, "law_damper", "part", "law_friction")
         if role == "insert" and pspec.pad is not None
         else None,
     )
