@@ -2,9 +2,10 @@
 
 Measured at this code (closed loop, trial 0 of seed 0, fixed impedance; the fast DS
 lookahead below): the latch drop (label onset to end of drop) takes 158 ms with the lens
-rigid in the hand (``part.pad=null``), 132 ms on the derived pads (21.0 kN/m), 82 ms on
-pads 4x thicker (5.2 kN/m, softer than the latch's 9-12 kN/m negative stiffness). With the
-default lookahead (the command's own): 337 ms rigid, 271 ms on the pads.
+rigid in the hand (``part.pad=null``), 102 ms on the derived pads (21.0 kN/m), 28 ms on
+pads 4x thicker (5.2 kN/m, softer than the latch's 9-12 kN/m negative stiffness: the lens
+snaps on its own 12 g). With the default lookahead (the command's own): 337 ms rigid,
+174 ms on the pads. (Before the pads' dry friction, sim/pad.py: 132 and 82 ms; 271 ms.)
 """
 
 from __future__ import annotations
@@ -50,9 +51,10 @@ def test_loop_snap_through_is_faster_on_pads_and_an_override_reaches_the_sim() -
     padded, spec = _drop_ms()
     soft, soft_spec = _drop_ms("part.pad.thickness_mm=8")
     assert spec["pad"]["thickness_mm"] == 2.0 and soft_spec["pad"]["thickness_mm"] == 8.0
-    # the part no longer drags the arm through the whole drop; softer pads, faster still
-    assert padded < 0.9 * rigid
-    assert soft < 0.7 * padded
+    # the part no longer drags the arm through the whole drop; pads softer than the latch's
+    # negative stiffness let it snap on its own mass (the arms' kilograms stay behind)
+    assert padded < 0.8 * rigid
+    assert soft < 0.4 * padded and soft < 40.0
     # the simulated pad joint has the overridden stiffness (k ~ 1 / t)
     w = BimanualWorld(part_from_record(soft_spec))
     j = w.model.joint("heal/pad").id
