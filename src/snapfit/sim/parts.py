@@ -324,9 +324,10 @@ class SnapLaw:
         if self.dry_friction:
             self.coulomb_N = engaged * self._coulomb(v, lat_load)
         f += self._latches_and_end(x, v, t)
-        self._track(f + tap + (self.dry_N if self.dry_friction else 0.0), t)
+        f_total = f + tap + (self.dry_N if self.dry_friction else 0.0)
+        self._track(f_total, t)
         if x < self._lead_in:
-            self.f_lead_in_max = max(self.f_lead_in_max, f + tap)
+            self.f_lead_in_max = max(self.f_lead_in_max, f_total)
         return f + tap, fx, fy
 
     def _latches_and_end(self, x: float, v: float, t: float) -> float:

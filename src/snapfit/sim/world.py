@@ -72,7 +72,7 @@ def build_xml(robot: RobotSpec, part: PartSpec, role: str) -> str:
             joint = slide_xml("pad", part.pad, part.mass_kg) + '<site name="part_if"/>'
             extra_act = damper_xml("law_damper", "part_if", None, 1.0)
             # its dry friction: a tendon to a site FAR_M along u in the mate (the trial
-            # places it: ``place_far_site``; sim/pad.py)
+            # places it: ``LawDamper.aim``; sim/pad.py)
             tendon = friction_xml("law_friction", "part_if", "mate_far")
             mate_far = '<site name="mate_far"/>'
         payload = _payload("part", part.mass_kg, 0.008, tl, ".9 .3 .2 1", joint)
