@@ -75,3 +75,13 @@ def test_collection_world_part_deflects_on_its_pads() -> None:
     free = int(np.argmax(ph[:, 0] > -0.002)) - 5
     deflection = (lag[peak] - ph[peak, 0]) - (lag[free] - ph[free, 0])
     assert deflection == pytest.approx(ph[peak, 2] / k, rel=0.2)
+
+
+def test_a_trial_does_not_inherit_the_last_ones_friction() -> None:
+    """The collection world is cached per (robot, part, role) and the pad's dry friction is
+    set every step: the next trial in the same process must start from none (its constraint
+    rows are made before the step's first ``explicit``), or bytes depend on trial order."""
+    first, facts_a, _ = simulate(TrialSpec(trial_id=3, part="lens_frame", speed_mm_s=50.0))
+    simulate(TrialSpec(trial_id=4, part="lens_frame", speed_mm_s=100.0))  # ends seated, loaded
+    again, facts_b, _ = simulate(TrialSpec(trial_id=3, part="lens_frame", speed_mm_s=50.0))
+    assert np.array_equal(first.sens, again.sens) and facts_a == facts_b

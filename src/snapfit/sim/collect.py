@@ -218,12 +218,10 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
     d = mujoco.MjData(m)
     nj = w.robot.n_joints
     part = w.part.scaled(f_peak=spec.f_peak_scale, friction=spec.friction_scale)
-    if spec.variant == "stick_slip":
-        part = part.scaled(
-            friction_over={"static_ratio": spec.variant_params.get("static_ratio", 3.0)}
-        )
-    elif spec.static_ratio is not None:
-        part = part.scaled(friction_over={"static_ratio": spec.static_ratio})
+    stick_slip = spec.variant == "stick_slip"
+    ratio = spec.variant_params.get("static_ratio", 3.0) if stick_slip else spec.static_ratio
+    if ratio is not None:
+        part = part.scaled(friction_over={"static_ratio": ratio})
     seated_already = spec.variant == "already_seated"
     law = make_law(
         part, pre_seated=seated_already, tap=spec.contact_tap, dry_friction=w.damper is not None
@@ -484,8 +482,7 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
         "latch_times_all": [float(t) for t in law.onsets],
         "snap_through_end_times": [float(t) for t in law.passed_times],
         "contact_time": law.contact_time,
-        # the offset the rim and wedging tests saw: commanded misalignment + arm posture
-        "contact_lateral_mm": None if law.contact_lateral is None else law.contact_lateral * 1e3,
+        "contact_lateral_mm": law.contact_lateral_mm,  # what the rim / wedging tests saw
         "f_max_N": float(law.f_max),
         "jammed": bool(law.jammed),
         "jam_kind": law.jam_reason,

@@ -147,6 +147,11 @@ class LawDamper:
     def aim(self, model: mujoco.MjModel, data: mujoco.MjData, u: np.ndarray) -> None:
         """A fixed (world-aligned mocap) mate: put the tendon's far site ``FAR_M`` along the
         insertion direction ``u`` (the part on the mate's axis), then ``weigh``."""
+        # the collection world is cached across trials (sim/collect._world) and the step
+        # makes its constraint rows before ``explicit`` sets this step's friction: what
+        # the last trial left must not reach this one's first step (bytes by trial order)
+        model.tendon_frictionloss[self.tendon] = 0.0
+        model.actuator_biasprm[self.actuator, 2] = 0.0
         far = model.wrap_objid[model.tendon_adr[self.tendon] + 1]  # the tendon's 2nd site
         model.site_pos[far] = np.asarray(u, float) * FAR_M
         mujoco.mj_forward(model, data)

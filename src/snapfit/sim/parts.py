@@ -160,7 +160,8 @@ class SnapLaw:
     pre_seated: bool = False  # the part is already in: every latch passed, depth from the seat
     tap: bool = False  # the impact at first touch (a half-sine pulse, see ``_tap``)
     contact_time: float | None = None
-    contact_lateral: float | None = None  # part-to-mate lateral offset at first contact (m)
+    # part-to-mate lateral offset at first contact (mm): commanded misalignment + posture
+    contact_lateral_mm: float | None = None
     last_tap: float = 0.0
     onsets: list[float] = field(default_factory=list)
     passed_times: list[float] = field(default_factory=list)  # end of each snap-through drop
@@ -274,8 +275,8 @@ class SnapLaw:
             self.contact = True
             self.contact_time = t
             self._tap_v = max(v, 0.0)
-            self.contact_lateral = math.hypot(lat_x, lat_y)
-            if self.contact_lateral > self._capture:
+            self.contact_lateral_mm = math.hypot(lat_x, lat_y) * 1e3
+            if math.hypot(lat_x, lat_y) > self._capture:
                 self.jammed, self.jam_reason = True, "rim"
         tap = self._tap(t) if self.tap else 0.0
         self.last_tap = tap
