@@ -143,6 +143,9 @@ class RawLog:
     n: int
     jac: np.ndarray | None = None  # 6 x n_joints tool Jacobian at the start posture
     rot: np.ndarray | None = None  # 3 x 3 load-cell frame (columns: its axes in world)
+    # (latch index, time s) of each latch's release: the end of its snap-through drop, when
+    # its hook springs back (the microphone's beam click, sim/beamclick.py)
+    releases: tuple[tuple[int, float], ...] = ()
 
 
 #: the 1 kHz truth columns: depth x, rate v, interface force, lateral fx, fy, the world-frame
@@ -489,4 +492,9 @@ def simulate(spec: TrialSpec) -> tuple[RawLog, dict[str, Any], World]:
         "insertion_dir": [ux, uy, uz],
         **latch_facts(law, outcome),
     }
-    return RawLog(sens[:n], tau_app[:n], phys[:n], n, jac0, rot0), facts, w
+    releases = tuple(
+        (int(e["index"]), float(e["seated_s"]))
+        for e in facts["latches"]
+        if e["seated_s"] is not None
+    )
+    return RawLog(sens[:n], tau_app[:n], phys[:n], n, jac0, rot0, releases), facts, w

@@ -9,6 +9,7 @@ from functools import cache
 from typing import Any
 
 from snapfit.errors import SnapfitError
+from snapfit.sim.beamclick import beam_from_dict
 from snapfit.sim.pad import Pad, pad_from_dict
 from snapfit.sim.parts import END_TYPES, Latch, PartSpec
 from snapfit.sim.robots import load_catalog_entry
@@ -67,6 +68,11 @@ def _latch(part: Any, la: dict[str, Any]) -> Latch:
         if len(at) != 2:
             raise SnapfitError(f"part {part}: a latch's at_mm is (x, y) in mm, got {kw['at_mm']}")
         kw["at_mm"] = at
+    if kw.get("beam") is not None:
+        try:
+            kw["beam"] = beam_from_dict(dict(kw["beam"]))
+        except ValueError as e:
+            raise SnapfitError(f"part {part}: latch {kw.get('name', '')!r}: {e}") from None
     return Latch(**kw)
 
 

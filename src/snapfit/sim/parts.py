@@ -42,6 +42,7 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from snapfit.sim.beamclick import Beam
 from snapfit.sim.pad import Pad
 
 END_TYPES = ("barrier", "none", "spring_return")
@@ -59,6 +60,8 @@ class Latch:
     # depths differ with the part's tilt: sim/latches.py); None: on the axis (the 1-D law)
     at_mm: tuple[float, float] | None = None
     name: str = ""
+    # the hook's cantilever (its spring-back click, sim/beamclick.py); None: not a beam
+    beam: Beam | None = None
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from snapfit.sim import sensors as S
+from snapfit.sim.beamclick import beam_clicks
 from snapfit.sim.collect import GRIP, TIP, TOOL_F, RawLog, TrialSpec
 from snapfit.sim.robots import conf_dir, sensor_layout
 from snapfit.sim.world import World
@@ -147,6 +148,13 @@ def _microphones(log: RawLog, w: World, spec: TrialSpec, sensor_cfg, rng, qd) ->
     modal, fric = S.modal_sound(
         force, slide, w.part.modes, rng, fs, mc["excite_gain"], mc["friction_gain"]
     )
+    # each cantilever hook's spring-back click at its release, through the same coupling
+    latches = w.part.latches
+    beams = sorted(
+        ((t, latches[i].beam) for i, t in log.releases if latches[i].beam is not None),
+        key=lambda b: b[0],
+    )
+    modal = modal + beam_clicks(len(modal), fs, beams, mc["excite_gain"])
     hand = np.zeros_like(modal)
     if mc.get("hand_modes"):
         # every force on the tool from outside rings the hand's housing

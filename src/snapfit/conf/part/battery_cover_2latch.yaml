@@ -15,9 +15,13 @@ mate_mass_kg: 0.030     # the device housing around the compartment (assumed)
 # -> f_peak 9.7 N; engage travel along the axis y / tan a = 1.04 mm; linear beam on a
 # straight ramp: shape 1. Drop: the hook tip's 0.3 mm radius behind the peak (assumed).
 # The hooks start after the cover edge's 0.5 mm lead-in chamfer (assumed).
+# beam: each hook's cantilever (its spring-back click, snapfit/sim/beamclick.py): the
+# dimensions above, ABS E = 2.3 GPa, rho = 1050 kg/m^3 (as mass_kg), loss factor 0.05 (as
+# the plate modes). Derived: k = 3EI/l^3 = 10.6 kN/m, P = k y = 6.4 N, E_s = 1/2 k y^2 =
+# 1.92 mJ; f1 = 1.875^2/(2 pi l^2) sqrt(EI/rho A) = 6.64 kHz, tau = 1/(pi f1 eta) = 0.96 ms.
 latches:
-  - {name: hook_left, at_mm: [-26.0, 0.0], start_mm: 0.5, engage_mm: 1.04, f_peak_N: 9.7, drop_mm: 0.3, shape: 1.0}
-  - {name: hook_right, at_mm: [26.0, 0.0], start_mm: 0.5, engage_mm: 1.04, f_peak_N: 9.7, drop_mm: 0.3, shape: 1.0}
+  - {name: hook_left, at_mm: [-26.0, 0.0], start_mm: 0.5, engage_mm: 1.04, f_peak_N: 9.7, drop_mm: 0.3, shape: 1.0, beam: {b_mm: 4.0, h_mm: 1.0, l_mm: 6.0, y_mm: 0.6, E_GPa: 2.3, rho_kg_m3: 1050.0, eta: 0.05}}
+  - {name: hook_right, at_mm: [26.0, 0.0], start_mm: 0.5, engage_mm: 1.04, f_peak_N: 9.7, drop_mm: 0.3, shape: 1.0, beam: {b_mm: 4.0, h_mm: 1.0, l_mm: 6.0, y_mm: 0.6, E_GPa: 2.3, rho_kg_m3: 1050.0, eta: 0.05}}
 friction: {coulomb_N: 0.8, viscous_Ns_m: 4.0, static_ratio: 1.0}   # cover sides in the opening, assumed
 # The cover's rim lands on the compartment ledge 0.2 mm behind the catches (axial play of
 # the hooks, assumed): 0.5 + 1.04 + 0.3 + 0.2 = 2.04 mm; the seat is shared by the hook

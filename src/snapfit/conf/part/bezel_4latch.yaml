@@ -12,11 +12,15 @@ mate_mass_kg: 0.060     # the display housing (assumed)
 # P = 3 E I y / l^3, I = b h^3 / 12 = 0.213 mm^4 -> P = 3.1 N; strain 1.5 h y / l^2 = 1.7 %.
 # W = P (mu + tan a) / (1 - mu tan a), mu = 0.5 (Bayer snap-fit guide) -> f_peak 4.7 N;
 # engage y / tan a = 1.21 mm; shape 1 (linear beam). Drop: 0.3 mm tip radius (assumed).
+# beam: each hook's cantilever (its spring-back click, snapfit/sim/beamclick.py): the
+# dimensions above, PC/ABS E = 2.4 GPa, rho = 1150 kg/m^3 (as mass_kg), loss factor 0.05
+# (as the frame modes). Derived: k = 4.48 kN/m, P = 3.1 N, E_s = 1.10 mJ; f1 = 3.81 kHz,
+# tau = 1.67 ms.
 latches:
-  - {name: hook_top, at_mm: [0.0, 24.0], start_mm: 0.5, engage_mm: 1.21, f_peak_N: 4.7, drop_mm: 0.3, shape: 1.0}
-  - {name: hook_bottom, at_mm: [0.0, -24.0], start_mm: 0.5, engage_mm: 1.21, f_peak_N: 4.7, drop_mm: 0.3, shape: 1.0}
-  - {name: hook_left, at_mm: [-39.0, 0.0], start_mm: 0.9, engage_mm: 1.21, f_peak_N: 4.7, drop_mm: 0.3, shape: 1.0}
-  - {name: hook_right, at_mm: [39.0, 0.0], start_mm: 0.9, engage_mm: 1.21, f_peak_N: 4.7, drop_mm: 0.3, shape: 1.0}
+  - {name: hook_top, at_mm: [0.0, 24.0], start_mm: 0.5, engage_mm: 1.21, f_peak_N: 4.7, drop_mm: 0.3, shape: 1.0, beam: {b_mm: 5.0, h_mm: 0.8, l_mm: 7.0, y_mm: 0.7, E_GPa: 2.4, rho_kg_m3: 1150.0, eta: 0.05}}
+  - {name: hook_bottom, at_mm: [0.0, -24.0], start_mm: 0.5, engage_mm: 1.21, f_peak_N: 4.7, drop_mm: 0.3, shape: 1.0, beam: {b_mm: 5.0, h_mm: 0.8, l_mm: 7.0, y_mm: 0.7, E_GPa: 2.4, rho_kg_m3: 1150.0, eta: 0.05}}
+  - {name: hook_left, at_mm: [-39.0, 0.0], start_mm: 0.9, engage_mm: 1.21, f_peak_N: 4.7, drop_mm: 0.3, shape: 1.0, beam: {b_mm: 5.0, h_mm: 0.8, l_mm: 7.0, y_mm: 0.7, E_GPa: 2.4, rho_kg_m3: 1150.0, eta: 0.05}}
+  - {name: hook_right, at_mm: [39.0, 0.0], start_mm: 0.9, engage_mm: 1.21, f_peak_N: 4.7, drop_mm: 0.3, shape: 1.0, beam: {b_mm: 5.0, h_mm: 0.8, l_mm: 7.0, y_mm: 0.7, E_GPa: 2.4, rho_kg_m3: 1150.0, eta: 0.05}}
 friction: {coulomb_N: 1.2, viscous_Ns_m: 6.0, static_ratio: 1.0}   # four walls sliding, assumed
 # Rim on the housing 0.2 mm behind the deeper catches (hook play, assumed):
 # 0.9 + 1.21 + 0.3 + 0.2 = 2.61 mm, shared by the hook points. Seat damping as the other

@@ -17,9 +17,14 @@ mate_mass_kg: 0.010     # the mating header (assumed)
 # Secondary lock: b = 3, h = 1.0, l = 5 mm, undercut 0.5 mm, 30 deg: I = 0.25 mm^4, P = 5.1 N,
 # W = 5.4 N, engage 0.87 mm, drop 0.3 mm; its catch sits 0.3 mm behind the primary's
 # snap-through end (1.0 + 1.73 + 0.4 + 0.3 = 3.43 mm, the design's sequencing, assumed).
+# beam: each lock arm's cantilever (its spring-back click, snapfit/sim/beamclick.py): the
+# dimensions above, PA66 E = 1.7 GPa, rho = 1140 kg/m^3 (PA66 datasheets: 1.13-1.15 g/cm^3),
+# loss factor 0.06 (as the housing modes). Derived: primary k = 11.2 kN/m, P = 11.2 N,
+# E_s = 5.6 mJ, f1 = 4.62 kHz, tau = 1.15 ms; secondary k = 10.2 kN/m, P = 5.1 N,
+# E_s = 1.28 mJ, f1 = 7.89 kHz (below the 16 kHz waveform's 8 kHz Nyquist), tau = 0.67 ms.
 latches:
-  - {name: primary, at_mm: [0.0, 6.0], start_mm: 1.0, engage_mm: 1.73, f_peak_N: 11.9, drop_mm: 0.4, shape: 1.0}
-  - {name: secondary, at_mm: [0.0, -6.0], start_mm: 3.43, engage_mm: 0.87, f_peak_N: 5.4, drop_mm: 0.3, shape: 1.0}
+  - {name: primary, at_mm: [0.0, 6.0], start_mm: 1.0, engage_mm: 1.73, f_peak_N: 11.9, drop_mm: 0.4, shape: 1.0, beam: {b_mm: 4.0, h_mm: 1.5, l_mm: 8.0, y_mm: 1.0, E_GPa: 1.7, rho_kg_m3: 1140.0, eta: 0.06}}
+  - {name: secondary, at_mm: [0.0, -6.0], start_mm: 3.43, engage_mm: 0.87, f_peak_N: 5.4, drop_mm: 0.3, shape: 1.0, beam: {b_mm: 3.0, h_mm: 1.0, l_mm: 5.0, y_mm: 0.5, E_GPa: 1.7, rho_kg_m3: 1140.0, eta: 0.06}}
 # two 0.64 mm terminals sliding onto their tabs (~1.5 N each, typical 0.64-system insertion
 # forces 1-3 N, assumed) plus the housing walls
 friction: {coulomb_N: 3.0, viscous_Ns_m: 8.0, static_ratio: 1.0}
