@@ -84,7 +84,7 @@ def covers(tmp_path_factory) -> Path:
     return synthesize(opts, tmp_path_factory.mktemp("covers") / "ds")
 
 
-def test_a_synthesized_two_latch_trial_counts_two(covers, tmp_path):
+def test_a_synthesized_two_latch_trial_hears_each_hook(covers, tmp_path):
     ds = open_dataset(covers)
     row = ds.trials.iloc[0]
     extra = json.loads(row["extra"])
@@ -97,7 +97,10 @@ def test_a_synthesized_two_latch_trial_counts_two(covers, tmp_path):
     gate = gate_intervals(p, 0.5, T, ds.sample_rate_hz)
     audio = AudioTrials(ds, ClickCountCfg())
     ev = audio.events(int(row["trial_id"]), COVER, gate)
-    assert len(ev) == 2, ev
+    # each hook's spring-back click (sim/beamclick.py) is heard within one frame + hop of
+    # its release; the rim's landings on the ledge click too (more clicks than latches)
+    for la in extra["latches"]:
+        assert np.min(np.abs(np.asarray(ev) - la["seated_s"])) <= 3e-3, (la, ev)
     trial = LatchTrial(TrialEvents(0, COVER, list(row["snap_times"]), 5.0, list(ev)), 2, "success")
     assert latch_metrics([trial], tolerance_s=0.5, early_s=0.05)["recall"] == 1.0
     # a missing waveform file is one sentence naming it
