@@ -65,3 +65,15 @@ def test_each_passed_hook_clicks_at_its_release_at_its_beam_frequency():
     # same spec, same waveform bytes
     _, again = run_trial(spec, keep_audio=True)
     assert again["interface"].tobytes() == waves["interface"].tobytes()
+
+
+def test_a_recorded_part_spec_keeps_its_beams():
+    # a summary.json's part_spec (dataclasses.asdict, through JSON) reads back the same
+    import dataclasses
+    import json
+
+    from snapfit.sim.part_catalog import part_from_record
+
+    spec = load_part("connector_secondary_lock")
+    back = part_from_record(json.loads(json.dumps(dataclasses.asdict(spec))))
+    assert back == spec and back.latches[1].beam.freq_hz == pytest.approx(7891, abs=1)
