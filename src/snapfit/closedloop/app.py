@@ -173,6 +173,7 @@ def _output_dir(cfg: DictConfig) -> tuple[Path, Path | None]:
 
 def main(cfg: DictConfig) -> dict[str, Any]:
     from snapfit.dataset.guard import check_out_dir
+    from snapfit.dataset.store import check_new_dataset_dir
 
     conf = load_conf(cfg)  # types and ranges (also checked at compose time by snapfit.app)
     c = trial_cfg(conf)
@@ -181,6 +182,8 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     trials = conf.trials
     out, sweep = _output_dir(cfg)
     check_out_dir(out)  # before the episodes run, not when the table is written
+    if conf.save_dataset is not None:
+        check_new_dataset_dir(conf.save_dataset)  # before the episodes run, too
     print(
         f"closedloop: {c.part} controller={c.controller.name} detector={c.detector.label} "
         f"trials={trials} -> {out}",
@@ -198,4 +201,10 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     if sweep is not None:
         aggregate_sweep(sweep)
     print(f"table: {out / 'table.md'}")
+    if conf.save_dataset is not None:
+        from snapfit.closedloop.loopdata import job_to_dataset
+
+        info = job_to_dataset(out, conf.save_dataset)
+        n = info["counts"]
+        print(f"dataset: {conf.save_dataset} ({n['trials']} trials, {n['by_outcome']})")
     return s

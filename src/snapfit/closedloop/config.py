@@ -120,8 +120,12 @@ class ClosedLoopConf:
     ds: DSParams = field(default_factory=DSParams)
     vic: VICParams = field(default_factory=VICParams)
     layout: Layout = field(default_factory=Layout)
+    # a new snapfit/1 dataset of this job's episodes (closedloop/loopdata.py); None: none
+    save_dataset: str | None = None
 
     def __post_init__(self) -> None:
+        if self.save_dataset is not None and not self.save_episodes:
+            raise SnapfitError("save_dataset= records the episodes: it needs save_episodes=true")
         if self.trials < 1:
             raise SnapfitError(f"trials must be >= 1, got {self.trials}")
         if self.workers < 1:

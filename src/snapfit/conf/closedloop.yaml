@@ -16,6 +16,9 @@ workers: 1                # processes over trials (joblib); results do not depen
 out: closedloop-out       # single runs; a multirun writes into each job's hydra dir
 save_episodes: true       # episodes/trial-XXX (episode.json + timeseries.parquet) for `snapfit viz`
 plots: true
+# a snapfit/1 dataset of the episodes (hold role, the holding arm's joint velocities the
+# detector is fed, the label onsets): training data recorded in the loop; null: none
+save_dataset: null
 # Perception error: where arm 2 believes the mate's groove is. Lateral (perpendicular to
 # the insertion axis): Gaussian, this sd (mm) per axis, and the mate's axis tilted by a
 # Gaussian of tilt_error_mrad sd per axis. Scale (assumed): a hand-eye calibrated camera at
