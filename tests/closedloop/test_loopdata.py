@@ -59,6 +59,11 @@ def test_loop_episodes_become_a_valid_hold_role_dataset(recorded: tuple[Path, Pa
         # exactly what the loop fed its detector (float32 both sides)
         np.testing.assert_array_equal(data["joint_vel_3"].to_numpy(), ep.series["joint_vel_3"])
         snapped += bool(want)
+        extra = json.loads(row["extra"]) if isinstance(row["extra"], str) else row["extra"]
+        # hard negatives for the causal protocol: first contact before the snap, DS phases
+        assert len(extra["events"]["phase_switch"]) >= 2
+        if want:
+            assert 0 < extra["contact_time"] < want[0] < extra["snap_through_s"]
     assert snapped >= 1  # a snap to learn from
     # the causal protocol's windows over it: positives right after each onset
     ws = build_windows(d, d.trials, names, Protocol(name="causal", window=30))

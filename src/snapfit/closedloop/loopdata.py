@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from snapfit.closedloop.episode import load_episode
+from snapfit.closedloop.episode import Episode, load_episode
 from snapfit.dataset.schema import SAMPLE_RATE_HZ, Channel, Trial, TrialMeta, standard_channels
 from snapfit.dataset.store import write_dataset
 from snapfit.errors import SnapfitError
@@ -62,9 +62,11 @@ def episode_trial(ep_dir: Path, trial_id: int, cfg: dict[str, Any]) -> Trial:
             raise SnapfitError(f"episode series {name} holds NaN/inf", ep_dir)
         data[name] = v
     m = ep.meta
+    t0 = float(t[0])
     try:
-        onsets = [float(x) - float(t[0]) for x in m["onset_labels_s"]]
+        onsets = [float(x) - t0 for x in m["onset_labels_s"]]
         through = m["snap_s"]
+        stop = m["trigger_s"] if m["trigger_s"] is not None else m["guard_halt_s"]
         extra = {
             "source": "closedloop",
             "episode": ep_dir.name,
@@ -77,6 +79,12 @@ def episode_trial(ep_dir: Path, trial_id: int, cfg: dict[str, Any]) -> Trial:
             "verdict": m.get("verdict"),
             "F_max_N": m["F_max_N"],
             "robots": list(cfg["robots"]),  # [holding, inserting]
+            # the causal protocol's hard negatives (loaders/windows.py): first contact, the
+            # insertion's stop (VIC trigger or force guard) and every DS phase switch
+            # (grasp, transport, the insertion's start: the holding arm's motion changes)
+            "contact_time": _first_contact(ep, t0),
+            "stop_time": None if stop is None else float(stop) - t0,
+            "events": {"phase_switch": _phase_switches(ep, t0)},
         }
         meta = TrialMeta(
             trial_id=trial_id,
@@ -95,6 +103,21 @@ def episode_trial(ep_dir: Path, trial_id: int, cfg: dict[str, Any]) -> Trial:
     except (KeyError, TypeError, ValueError) as e:
         raise SnapfitError(f"episode.json lacks the closed-loop metrics ({e!r})", ep_dir) from None
     return Trial(meta, data)
+
+
+def _first_contact(ep: Episode, t0: float) -> float | None:
+    """The first tick with the parts in contact (depth > 0; NaN before the insertion phase):
+    within one 10 ms tick after the law's own contact time."""
+    depth = ep.series.get("depth_mm")
+    hit = [] if depth is None else np.flatnonzero(np.nan_to_num(depth, nan=-1.0) > 0.0)
+    return float(ep.t[hit[0]]) - t0 if len(hit) else None
+
+
+def _phase_switches(ep: Episode, t0: float) -> list[list[float]]:
+    phase = ep.series.get("phase")
+    if phase is None:
+        return []
+    return [[float(ep.t[k]) - t0] for k in np.flatnonzero(np.diff(phase) != 0) + 1]
 
 
 def job_to_dataset(job: str | Path, out: str | Path) -> dict[str, Any]:
