@@ -87,6 +87,24 @@ def test_same_episodes_same_bytes_and_bad_input_is_one_line(
     assert not (tmp_path / "out" / "meta").exists()
     with pytest.raises(SnapfitError, match="no summary.json"):
         job_to_dataset(bad / "episodes", tmp_path / "out")
+    with pytest.raises(SnapfitError, match="save_dataset_onsets"):
+        job_to_dataset(job, tmp_path / "out", onsets="drop")
+
+
+def test_snap_through_onsets_are_the_end_of_the_drop(
+    recorded: tuple[Path, Path], tmp_path: Path
+) -> None:
+    job, ds = recorded
+    job_to_dataset(job, tmp_path / "through", onsets="snap_through")
+    label, through = open_dataset(ds).trials, open_dataset(tmp_path / "through").trials
+    for (_, a), (_, b) in zip(label.iterrows(), through.iterrows(), strict=True):
+        extra = json.loads(b["extra"]) if isinstance(b["extra"], str) else b["extra"]
+        assert extra["snap_times_are"] == "snap_through"
+        if len(a["snap_times"]):
+            # each latch's seated time (the law's step) vs snap_s (the loop's, after it): 1 ms
+            assert list(b["snap_times"]) == pytest.approx([extra["snap_through_s"]], abs=2e-3)
+            assert b["snap_times"][0] > a["snap_times"][0]  # the drop lies between them
+            assert list(a["snap_times"]) == pytest.approx(extra["label_onsets_s"])
 
 
 def test_cli_refuses_a_taken_dataset_dir_before_running(tmp_path: Path) -> None:

@@ -204,7 +204,7 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     if conf.save_dataset is not None:
         from snapfit.closedloop.loopdata import job_to_dataset
 
-        info = job_to_dataset(out, conf.save_dataset)
+        info = job_to_dataset(out, conf.save_dataset, conf.save_dataset_onsets)
         n = info["counts"]
         print(f"dataset: {conf.save_dataset} ({n['trials']} trials, {n['by_outcome']})")
     return s

@@ -122,10 +122,14 @@ class ClosedLoopConf:
     layout: Layout = field(default_factory=Layout)
     # a new snapfit/1 dataset of this job's episodes (closedloop/loopdata.py); None: none
     save_dataset: str | None = None
+    save_dataset_onsets: str = "label"  # its snap_times: label | snap_through (loopdata.ONSETS)
 
     def __post_init__(self) -> None:
         if self.save_dataset is not None and not self.save_episodes:
             raise SnapfitError("save_dataset= records the episodes: it needs save_episodes=true")
+        if self.save_dataset_onsets not in ("label", "snap_through"):
+            got = self.save_dataset_onsets
+            raise SnapfitError(f"save_dataset_onsets must be label or snap_through, got {got!r}")
         if self.trials < 1:
             raise SnapfitError(f"trials must be >= 1, got {self.trials}")
         if self.workers < 1:

@@ -45,7 +45,16 @@ def _job_config(job: Path) -> dict[str, Any]:
     return cfg
 
 
-def episode_trial(ep_dir: Path, trial_id: int, cfg: dict[str, Any]) -> Trial:
+#: which time a trial's ``snap_times`` hold: ``label`` = the law's onsets (the depth crossing
+#: the latch's peak; the synthesis's label and the loop's ``latency_onset_ms`` reference);
+#: ``snap_through`` = the end of the latch drop (``snap_s``, the loop's ``latency_ms``
+#: reference), where the holding arm's joints start to move: in the loop they stay at the
+#: noise floor for most of the ~150 ms drop (README, closed loop), so a causal positive 30-50
+#: ms after a label onset holds no snap yet
+ONSETS = ("label", "snap_through")
+
+
+def episode_trial(ep_dir: Path, trial_id: int, cfg: dict[str, Any], onsets: str = "label") -> Trial:
     """One episode as a hold-role trial of the holding robot (``cfg["robots"][0]``)."""
     ep = load_episode(ep_dir)
     names = sorted(k for k in ep.series if k.startswith("joint_vel_"))
@@ -64,8 +73,13 @@ def episode_trial(ep_dir: Path, trial_id: int, cfg: dict[str, Any]) -> Trial:
     m = ep.meta
     t0 = float(t[0])
     try:
-        onsets = [float(x) - t0 for x in m["onset_labels_s"]]
         through = m["snap_s"]
+        if onsets == "label":
+            snaps = [float(x) - t0 for x in m["onset_labels_s"]]
+        else:  # every latch passed (a multi-latch part's), else the first one's
+            passed = [e.get("seated_s") for e in m.get("latches") or []]
+            passed = [x for x in passed if x is not None] or ([] if through is None else [through])
+            snaps = [float(x) - t0 for x in passed]
         stop = m["trigger_s"] if m["trigger_s"] is not None else m["guard_halt_s"]
         extra = {
             "source": "closedloop",
@@ -75,7 +89,9 @@ def episode_trial(ep_dir: Path, trial_id: int, cfg: dict[str, Any]) -> Trial:
             "detector": m["detector"],
             # the end of the latch drop (first latch passed), on the dataset's clock: in the
             # loop it follows the label onset by the drop time (README, closed loop)
-            "snap_through_s": None if through is None else float(through) - float(t[0]),
+            "snap_through_s": None if through is None else float(through) - t0,
+            "label_onsets_s": [float(x) - t0 for x in m["onset_labels_s"]],
+            "snap_times_are": onsets,
             "verdict": m.get("verdict"),
             "F_max_N": m["F_max_N"],
             "robots": list(cfg["robots"]),  # [holding, inserting]
@@ -94,7 +110,7 @@ def episode_trial(ep_dir: Path, trial_id: int, cfg: dict[str, Any]) -> Trial:
             speed_mm_s=None,  # the DS sets the approach speed; no commanded push speed
             misalignment_mm=float(m["misalignment_mm"]),
             outcome=str(m["outcome"]),
-            snap_times=onsets,
+            snap_times=snaps,
             annotation_source="sim",
             variant="nominal",
             seed=int(cfg["seed"]),
@@ -120,14 +136,17 @@ def _phase_switches(ep: Episode, t0: float) -> list[list[float]]:
     return [[float(ep.t[k]) - t0] for k in np.flatnonzero(np.diff(phase) != 0) + 1]
 
 
-def job_to_dataset(job: str | Path, out: str | Path) -> dict[str, Any]:
-    """Write the job's episodes as a new snapfit/1 dataset at ``out``; returns its info."""
+def job_to_dataset(job: str | Path, out: str | Path, onsets: str = "label") -> dict[str, Any]:
+    """Write the job's episodes as a new snapfit/1 dataset at ``out``; returns its info.
+    ``onsets``: what the trials' ``snap_times`` are (``ONSETS``)."""
+    if onsets not in ONSETS:
+        raise SnapfitError(f"save_dataset_onsets must be one of {ONSETS}, got {onsets!r}")
     job = Path(job)
     cfg = _job_config(job)
     eps = sorted((job / "episodes").glob("trial-[0-9][0-9][0-9]"))
     if not eps:
         raise SnapfitError("closed-loop job has no episodes/trial-XXX (save_episodes=false?)", job)
-    trials = [episode_trial(p, int(p.name.split("-")[1]), cfg) for p in eps]
+    trials = [episode_trial(p, int(p.name.split("-")[1]), cfg, onsets) for p in eps]
     channels = loop_channels()
     known = {c.name for c in channels}
     for p, tr in zip(eps, trials, strict=True):
@@ -137,5 +156,6 @@ def job_to_dataset(job: str | Path, out: str | Path) -> dict[str, Any]:
         "generator": "snapfit closedloop save_dataset",
         "source": "closed-loop episodes (the holding arm's joint velocities fed to the detector)",
         "config": {k: cfg[k] for k in sorted(cfg) if k != "part_spec"},
+        "snap_times": onsets,
     }
     return write_dataset(out, trials, channels, provenance=provenance, split_seed=int(cfg["seed"]))

@@ -19,6 +19,9 @@ plots: true
 # a snapfit/1 dataset of the episodes (hold role, the holding arm's joint velocities the
 # detector is fed, the label onsets): training data recorded in the loop; null: none
 save_dataset: null
+# its snap_times: label (the depth crossing the latch's peak, the synthesis's label) or
+# snap_through (the end of the latch drop, where the holding arm starts to move)
+save_dataset_onsets: label
 # Perception error: where arm 2 believes the mate's groove is. Lateral (perpendicular to
 # the insertion axis): Gaussian, this sd (mm) per axis, and the mate's axis tilted by a
 # Gaussian of tilt_error_mrad sd per axis. Scale (assumed): a hand-eye calibrated camera at
