@@ -547,10 +547,26 @@ def test_full_disk_append_keeps_dataset(world: World) -> None:
 # -- Ctrl-C while the heavy modules import ----------------------------------------------------
 
 
+def _as_from_a_shell() -> None:
+    """The child starts as a shell starts it, SIGINT at its default and unblocked. A child
+    inherits an ignored or blocked SIGINT, and in the full suite (xdist, under load) the
+    signal was lost twice (exit 0, training ran on) while every run of this test alone
+    passed: it tests snapfit, not what an earlier test left in this worker."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 def test_sigint_during_imports(world: World) -> None:
     env = {**os.environ, "OMP_NUM_THREADS": "1", "SNAPFIT_CACHE": str(world.cache)}
     args = [SNAPFIT, "train", f"dataset={world.good}", f"out={world.root / 'cases' / 'int'}"]
-    p = subprocess.Popen(args, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env)
+    p = subprocess.Popen(
+        args,
+        stderr=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+        env=env,
+        preexec_fn=_as_from_a_shell,
+    )
     time.sleep(1.0)
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=60)
