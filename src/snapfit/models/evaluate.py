@@ -33,9 +33,11 @@ def evaluate(
     event_cfg: Any,
     rate_hz: float,
     audio: AudioTrials | None = None,
+    streams: dict[int, Any] | None = None,
 ) -> dict[str, Any]:
     """Window metrics on the protocol's windows, event metrics by streaming each trial;
-    with ``audio`` (a dataset's waveforms) also the acoustic latch counter."""
+    with ``audio`` (a dataset's waveforms) also the acoustic latch counter. ``streams``,
+    if given, receives each trial's streamed probabilities (for ``heard_counts``)."""
     t0 = time.perf_counter()
     p = det.predict_set(test)
     window = window_metrics(test.labels, p, det.threshold)
@@ -57,6 +59,8 @@ def evaluate(
     for tid in sorted(test.trial_rows):
         x = test.trial(tid)
         ps = stream_probabilities(det, x)
+        if streams is not None:
+            streams[int(tid)] = ps
         row = meta.loc[tid]
         onsets = [float(s) for s in onset_rows(row["snap_times"], rate_hz) / rate_hz]
         latch_rows = latch_events(ps, det.threshold)
@@ -113,15 +117,21 @@ def evaluate(
 
 
 def heard_counts(
-    det: Detector, ws: WindowSet, audio: AudioTrials | None, rate_hz: float
+    det: Detector,
+    ws: WindowSet,
+    audio: AudioTrials | None,
+    rate_hz: float,
+    streams: dict[int, Any] | None = None,
 ) -> dict[int, int]:
     """Per trial of ``ws``: the latch events the counter hears (the acoustic counter in
     the detector's snap windows where the dataset has waveforms, else the hysteresis
-    events of the probability), for ``verify``."""
+    events of the probability), for ``verify``. ``streams``: probabilities already
+    streamed (``evaluate``'s), not streamed again."""
     out = {}
     parts = ws.trials.set_index("trial_id")["part"]
     for tid in sorted(ws.trial_rows):
-        ps = stream_probabilities(det, ws.trial(tid))
+        got = None if streams is None else streams.get(int(tid))
+        ps = stream_probabilities(det, ws.trial(tid)) if got is None else got
         if audio is not None and audio.available:
             part = str(parts.loc[tid])
             gate = gate_intervals(ps, det.threshold, det.window, rate_hz)
