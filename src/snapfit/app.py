@@ -14,6 +14,7 @@ from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+from snapfit import interrupt
 from snapfit.errors import EXIT_INTERRUPTED, EXIT_USAGE, SnapfitError
 from snapfit.extras import from_import_error, launcher_hint
 from snapfit.schemas import register
@@ -81,6 +82,7 @@ def fail(message: str) -> None:
 def guarded(fn: Callable[[DictConfig], Any], cfg: DictConfig) -> Any:
     """Run a command body; user errors become one line on stderr and exit 2."""
     try:
+        interrupt.begin_work()
         return fn(cfg)
     except SnapfitError as e:
         fail(str(e))

@@ -14,6 +14,7 @@ import importlib.util
 import sys
 from dataclasses import dataclass
 
+from snapfit import interrupt
 from snapfit.errors import EXIT_INTERRUPTED, EXIT_USAGE
 
 
@@ -139,10 +140,11 @@ def _exit_on_sigterm() -> None:
 
 def main(argv: list[str] | None = None) -> None:
     _exit_on_sigterm()
+    interrupt.hold_during_startup()
     try:
         _main(argv)
+        interrupt.begin_work()  # a command that ended without work: a held Ctrl-C now
     except KeyboardInterrupt:
-        # Ctrl-C while hydra, torch or mujoco are still importing: one line, not a traceback
         print("snapfit: interrupted", file=sys.stderr)
         sys.exit(EXIT_INTERRUPTED)
 
