@@ -23,3 +23,10 @@ def tiny_dataset(tmp_path: Path) -> Path:
 
 
 register()  # tests compose configs themselves (initialize_config_module): every schema
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Tests marked ``slow`` first: under xdist (``make test``) the README's commands (~7
+    min, one process) then run beside the rest of the suite instead of after it, alone
+    on one core while the other waits (measured: 12 min wall, the README test 7 min)."""
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
