@@ -41,8 +41,8 @@ def _two_clicks(gap_ms: int, modes, seed: int = 0) -> np.ndarray:
 
 
 def test_two_clicks_separate_above_the_resolution_and_merge_below_it():
-    cfg = ClickCountCfg()
-    decay, _ = part_acoustics(COVER, cfg.default_decay_ms)
+    cfg = ClickCountCfg(band="broadband")
+    decay = part_acoustics(COVER, cfg.default_decay_ms).decay_ms
     modes = [[1520, 4.2, 1.0], [2480, 2.6, 0.5]]  # conf/part/battery_cover_2latch.yaml
     res_ms = 1e3 * resolution_s(decay, cfg)
     assert res_ms == pytest.approx(10.0 * np.log(10) / 20 * 4.2, rel=1e-6)  # 4.8 ms
@@ -53,6 +53,38 @@ def test_two_clicks_separate_above_the_resolution_and_merge_below_it():
     for gap in (1, 2, 3):  # below it: one
         assert len(count_clicks(_two_clicks(gap, modes), FS, decay, cfg)) == 1, gap
     assert unresolved_pairs([1.0, 1.003, 1.02], res_ms * 1e-3) == (1, 2)
+
+
+def _hook_and_landing(landing_N: float, seed: int = 0) -> tuple[np.ndarray, list[float]]:
+    """A cover hook's spring-back at 100 ms (sim.beamclick, its beam from the catalog) and
+    the rim landing on the ledge 8 ms later, a ``landing_N`` interface-force step into the
+    cover's plate modes (sim.sensors.modal_sound), over a faint room noise."""
+    from snapfit.sim.beamclick import beam_clicks
+    from snapfit.sim.part_catalog import load_part
+
+    spec = load_part(COVER)
+    beam = spec.latches[0].beam
+    force = np.zeros(400)
+    force[108:] -= landing_N
+    rng = np.random.default_rng(seed)
+    wave, _ = modal_sound(force, np.zeros_like(force), [list(m) for m in spec.modes], rng, FS)
+    n = len(wave)
+    wave = wave + beam_clicks(n, FS, [(0.100, beam)], excite_gain=0.02)
+    return wave + rng.normal(0.0, 3e-4, n), [0.100]
+
+
+def test_the_hooks_band_hears_the_hook_and_not_the_landing():
+    """Broadband, the rim's landing is a second click; in the hook's band it is not."""
+    wave, release = _hook_and_landing(landing_N=10.6)  # the cover's median landing step
+    cfg = ClickCountCfg()
+    a = part_acoustics(COVER, cfg.default_decay_ms, "hooks")
+    assert a.hooks and a.decay_ms == pytest.approx(0.96, abs=0.01)  # tau = 1/(pi f1 eta)
+    hooks = count_clicks(wave, FS, a.decay_ms, cfg, hooks=a.hooks, plate_hz=a.plate_hz)
+    assert len(hooks) == 1 and abs(hooks[0] - release[0]) <= 3e-3, hooks
+    broad = part_acoustics(COVER, cfg.default_decay_ms)
+    assert len(count_clicks(wave, FS, broad.decay_ms, ClickCountCfg(band="broadband"))) == 2
+    # the band's resolution: a matched resonator's ring falls 10 dB in 3.38 tau
+    assert 1e3 * resolution_s(a.decay_ms, cfg, banded=True) == pytest.approx(3.38 * 0.96, abs=0.05)
 
 
 def test_one_detection_is_never_credited_to_two_onsets():
@@ -117,7 +149,7 @@ def test_every_training_run_scores_the_counter_and_the_verifier(covers, tmp_path
     cfg["split"] = {"name": "random"}  # the stored split: the partial cover trains
     m = run(cfg, tmp_path / "r")["latches"]
     a = m["acoustic"]["per_part"][COVER]
-    assert a["resolution_ms"] == pytest.approx(4.835, abs=1e-3)
+    assert a["resolution_ms"] == pytest.approx(3.225, abs=1e-3)  # hooks' band: 3.38 tau
     assert a["trials"] == 1 and a["onset_pairs"] == 1 and a["unresolved_pairs"] in (0.0, 1.0)
     assert a["count_ceiling"] == 1.0 - a["unresolved_pairs"]  # one trial, one pair
     assert "count_accuracy" in m["acoustic"]["ungated"]
@@ -130,3 +162,5 @@ def test_counter_config_is_range_checked():
         ClickCountCfg(mount="wrist")
     with pytest.raises(SnapfitError, match="latch_counter.frame_ms"):
         ClickCountCfg(frame_ms=0.0)
+    with pytest.raises(SnapfitError, match="latch_counter.band"):
+        ClickCountCfg(band="treble")

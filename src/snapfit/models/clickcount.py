@@ -22,6 +22,20 @@ the first click's own ring beating and is not. ``r`` is therefore the counter's
 resolution, stated per part: latches whose onsets lie closer than r cannot be counted
 apart by it (``unresolved_pairs``), and an equal-strength pair farther apart can.
 
+In the hooks' band (``latch_counter.band=hooks``, the default): a part whose latches are
+cantilever hooks (``beam`` blocks in ``conf/part``) rings at each hook's own first bending
+mode when the hook springs back (``sim.beamclick``), while the rim landing on its ledge
+and the part settling ring the part's plate modes. So the waveform is first passed
+through a resonator at each hook's f1 with the hook's own bandwidth f1 eta (Q = 1/eta:
+the filter matched to the mode's decay), and the clicks are counted in that band: hooks,
+not landings. A landing's plate modes still leak into the band, at the band's gain at
+those frequencies (``band_leak_db``: -28 dB for the cover, -23 the bezel, -13 the connector), so
+a frame counts only if the band holds a larger share of its energy than half that (dB).
+A ring through its matched resonator has the envelope (t/tau) exp(1 - t/tau)
+(peak at tau), which falls ``rise_db`` below its peak at t = x tau, x e^(1-x) =
+10^(-rise_db/20) (x = 3.38 at 10 dB): the refractory time in the band is x tau of the
+slowest hook. Parts without beams are counted broadband as above.
+
 Under load: a latch releases at its peak force, so a click counts only while the load
 cell reads at least half the part's weakest latch force above its free-space value
 (first contact and the part settling are quieter in force).
@@ -42,6 +56,7 @@ import math
 from collections.abc import Sequence
 from functools import lru_cache
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -81,18 +96,77 @@ def refractory_s(decay_ms: float, rise_db: float) -> float:
     return rise_db * math.log(10.0) / 20.0 * decay_ms * 1e-3
 
 
+class Acoustics(NamedTuple):
+    """What the counter needs of a part: the decay its refractory time comes from, the
+    weakest latch's peak force (N; None outside the catalog), the hooks' modes ((f1 Hz,
+    loss factor) per distinct beam; empty: counted broadband) and the part's plate-mode
+    frequencies (Hz), whose leak into the hooks' band is not a hook."""
+
+    decay_ms: float
+    f_peak_N: float | None
+    hooks: tuple[tuple[float, float], ...]
+    plate_hz: tuple[float, ...] = ()
+
+
 @lru_cache(maxsize=64)  # read once per part, not per trial
-def part_acoustics(part: str, default_ms: float) -> tuple[float, float | None]:
-    """(slowest mode's decay in ms, weakest latch's peak force in N) of a catalog part;
-    ``(default_ms, None)`` for a part not in the catalog."""
+def part_acoustics(part: str, default_ms: float, band: str = "broadband") -> Acoustics:
+    """A catalog part's ``Acoustics`` for counting in ``band`` (module doc): the slowest
+    plate mode's decay broadband, the slowest hook's in the hooks' band;
+    ``(default_ms, None, ())`` for a part not in the catalog."""
     from snapfit.sim.part_catalog import PARTS, load_part
 
     if part not in PARTS:
-        return default_ms, None
+        return Acoustics(default_ms, None, ())
     spec = load_part(part)
-    decay = max((float(m[1]) for m in spec.modes or ()), default=default_ms)
     peaks = [float(la.f_peak_N) for la in spec.latches]
-    return decay, (min(peaks) if peaks else None)
+    f_peak = min(peaks) if peaks else None
+    beams = sorted({la.beam for la in spec.latches if la.beam is not None}, key=str)
+    if band == "hooks" and beams:
+        decay = max(b.decay_ms for b in beams)
+        plate = tuple(float(m[0]) for m in spec.modes or ())
+        return Acoustics(decay, f_peak, tuple((b.freq_hz, b.eta) for b in beams), plate)
+    decay = max((float(m[1]) for m in spec.modes or ()), default=default_ms)
+    return Acoustics(decay, f_peak, ())
+
+
+def hook_band(wave: np.ndarray, fs: float, hooks: Sequence[tuple[float, float]]) -> np.ndarray:
+    """The waveform through a causal resonator at each hook's f1, bandwidth f1 eta, summed
+    (a hook above the Nyquist frequency cannot be heard and adds nothing)."""
+    from scipy import signal
+
+    x = np.asarray(wave, np.float64)
+    out = np.zeros_like(x)
+    for f1, eta in hooks:
+        if f1 < 0.5 * fs:
+            b, a = signal.iirpeak(f1, Q=1.0 / eta, fs=fs)
+            out += signal.lfilter(b, a, x)
+    return out
+
+
+def band_leak_db(
+    fs: float, hooks: Sequence[tuple[float, float]], plate_hz: Sequence[float]
+) -> float:
+    """The hooks' band's gain (dB, <= 0) at the loudest-passing plate mode: how far below
+    its broadband level a plate mode's ring (a landing) is heard in the band."""
+    from scipy import signal
+
+    if not plate_hz:
+        return -np.inf
+    h = np.zeros(len(plate_hz), complex)
+    for f1, eta in hooks:
+        if f1 < 0.5 * fs:
+            b, a = signal.iirpeak(f1, Q=1.0 / eta, fs=fs)
+            h += signal.freqz(b, a, worN=np.asarray(plate_hz, float), fs=fs)[1]
+    return float(20.0 * np.log10(np.abs(h).max() + 1e-300))
+
+
+def band_ring_x(rise_db: float) -> float:
+    """x with x e^(1-x) = 10^(-rise_db/20), x > 1: when a matched resonator's ring (in
+    units of tau) has fallen ``rise_db`` below its peak (module doc)."""
+    from scipy.optimize import brentq
+
+    target = 10.0 ** (-rise_db / 20.0)
+    return float(brentq(lambda x: x * math.exp(1.0 - x) - target, 1.0, 200.0))
 
 
 def loaded(load: np.ndarray, rate_hz: float, min_N: float, t: np.ndarray) -> np.ndarray:
@@ -142,14 +216,26 @@ def count_clicks(
     cfg: ClickCountCfg,
     gate: np.ndarray | None = None,
     load: tuple[np.ndarray, float, float] | None = None,
+    hooks: Sequence[tuple[float, float]] = (),
+    plate_hz: Sequence[float] = (),
 ) -> np.ndarray:
     """Latch events (s) in one trial's waveform; only inside ``gate`` spans when given,
-    only under load when ``load`` = (axial load, its rate, min_N) is given."""
-    t, level, rise = onset_strength(wave, fs, cfg.frame_ms, cfg.hop_ms)
+    only under load when ``load`` = (axial load, its rate, min_N) is given; in the band of
+    ``hooks`` ((f1, eta) each) when given, ``decay_ms`` then being the slowest hook's and
+    frames where the part's plate modes (``plate_hz``) carry the band's energy left out."""
+    t, level, rise = onset_strength(
+        hook_band(wave, fs, hooks) if hooks else wave, fs, cfg.frame_ms, cfg.hop_ms
+    )
     keep = np.ones(len(t), bool)
+    if hooks:
+        # a hook's click is most of its frame's energy in the band; a landing's plate modes
+        # leak into it at the band's gain there (leak dB): count a frame whose band share
+        # lies above halfway (in dB) between the leak and the whole frame
+        broad = onset_strength(wave, fs, cfg.frame_ms, cfg.hop_ms)[1]
+        keep &= level - broad >= 0.5 * band_leak_db(fs, hooks, plate_hz)
     if load is not None:
         keep &= loaded(load[0], load[1], load[2], t)
-    refr = resolution_s(decay_ms, cfg)
+    refr = resolution_s(decay_ms, cfg, banded=bool(hooks))
     ev = pick_clicks(t, level, np.where(keep, rise, -np.inf), cfg, refr)
     return ev if gate is None else within(ev, gate)
 
@@ -170,10 +256,21 @@ def unresolved_pairs(onsets: Sequence[float], resolution_s: float) -> tuple[int,
     return int((gaps < resolution_s).sum()), len(gaps)
 
 
-def resolution_s(decay_ms: float, cfg: ClickCountCfg) -> float:
-    """The counter's resolution: its refractory time, and never under one frame (two
-    clicks inside one frame are one frame's energy)."""
-    return max(refractory_s(decay_ms, cfg.rise_db), cfg.frame_ms * 1e-3)
+def resolution_s(decay_ms: float, cfg: ClickCountCfg, banded: bool = False) -> float:
+    """The counter's resolution: its refractory time (broadband, or in the hooks' band
+    through their matched resonators), and never under one frame (two clicks inside one
+    frame are one frame's energy)."""
+    if banded:
+        refr = band_ring_x(cfg.rise_db) * decay_ms * 1e-3
+    else:
+        refr = refractory_s(decay_ms, cfg.rise_db)
+    return max(refr, cfg.frame_ms * 1e-3)
+
+
+def part_resolution_s(part: str, cfg: ClickCountCfg) -> float:
+    """The resolution the counter has on a part, in the band it counts that part in."""
+    a = part_acoustics(part, cfg.default_decay_ms, cfg.band)
+    return resolution_s(a.decay_ms, cfg, banded=bool(a.hooks))
 
 
 class AudioTrials:
@@ -206,11 +303,11 @@ class AudioTrials:
     def events(self, trial_id: int, part: str, gate: np.ndarray | None) -> np.ndarray:
         """The counter's latch events (s) of one trial (``gate``: None = ungated)."""
         wave, fs = self.waveform(trial_id)
-        decay, f_peak = part_acoustics(part, self.cfg.default_decay_ms)
+        a = part_acoustics(part, self.cfg.default_decay_ms, self.cfg.band)
         load = None
-        if f_peak is not None and "load_axial" in self.ds.channel_names:
-            load = (self.load(trial_id), float(self.ds.sample_rate_hz), LOAD_FRACTION * f_peak)
-        return count_clicks(wave, fs, decay, self.cfg, gate, load)
+        if a.f_peak_N is not None and "load_axial" in self.ds.channel_names:
+            load = (self.load(trial_id), float(self.ds.sample_rate_hz), LOAD_FRACTION * a.f_peak_N)
+        return count_clicks(wave, fs, a.decay_ms, self.cfg, gate, load, a.hooks, a.plate_hz)
 
 
 def acoustic_metrics(
@@ -231,8 +328,9 @@ def acoustic_metrics(
     out = latch_metrics(gated, tolerance_s, early_s)
     out["rule"] = (
         "clicks of the contact microphone (models/clickcount.py): 10 dB rise over one frame, "
-        "refractory = resolution from the slowest part mode, under load, in the detector's "
-        "snap windows"
+        "in the hooks' band where the part has cantilever hooks (latch_counter.band), "
+        "refractory = resolution from the slowest mode counted, under load, in the "
+        "detector's snap windows"
     )
     u = latch_metrics(ungated, tolerance_s, early_s)
     out["ungated"] = {k: v for k, v in u.items() if k not in ("per_part", "rule")}

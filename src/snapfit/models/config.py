@@ -120,11 +120,17 @@ class ClickCountCfg:
     rise_db: float = 10.0
     level_db: float = 10.0
     default_decay_ms: float = 5.0  # a part outside the catalog (no modes): assumed
+    # hooks: count in the band of the part's cantilever hooks (their own f1 and loss
+    # factor, conf/part beam blocks) where it has them, so that the rim's landings, which
+    # ring the plate modes, are not counted; broadband: every click (module doc)
+    band: str = "hooks"
 
     def __post_init__(self) -> None:
         _at_least("latch_counter", 0, rise_db=self.rise_db, level_db=self.level_db)
         _at_least("latch_counter", 1e-3, frame_ms=self.frame_ms, hop_ms=self.hop_ms)
         _at_least("latch_counter", 1e-3, default_decay_ms=self.default_decay_ms)
+        if self.band not in ("hooks", "broadband"):
+            raise SnapfitError(f"latch_counter.band must be hooks or broadband, got {self.band!r}")
         if self.mount not in ("interface", "gripper"):
             raise SnapfitError(
                 f"latch_counter.mount must be interface or gripper, got {self.mount!r}"

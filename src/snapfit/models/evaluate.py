@@ -15,8 +15,7 @@ from snapfit.models.clickcount import (
     AudioTrials,
     acoustic_metrics,
     gate_intervals,
-    part_acoustics,
-    resolution_s,
+    part_resolution_s,
     unresolved_pairs,
     within,
 )
@@ -84,7 +83,7 @@ def evaluate(
                         dataclasses.replace(t.events, events_s=list(ev)), t.expected, t.outcome
                     )
                 )
-            res = resolution_s(part_acoustics(part, audio.cfg.default_decay_ms)[0], audio.cfg)
+            res = part_resolution_s(part, audio.cfg)
             res_ms[part] = 1e3 * res
             close, n = unresolved_pairs(_exact_onsets(row, onsets), res)
             c = pairs.setdefault(part, [0, 0, 0, 0])  # close pairs, pairs, such trials, trials
