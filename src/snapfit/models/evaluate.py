@@ -122,13 +122,19 @@ def heard_counts(
     rate_hz: float,
     streams: dict[int, Any] | None = None,
 ) -> dict[int, int]:
-    """Per trial of ``ws``: the latch events the counter hears (the acoustic counter in
-    the detector's snap windows where the dataset has waveforms, else the hysteresis
-    events of the probability), for ``verify``. ``streams``: probabilities already
-    streamed (``evaluate``'s), not streamed again."""
+    """Per multi-latch trial of ``ws`` (``verify`` scores no other): the latch events the
+    counter hears (the acoustic counter in the detector's snap windows where the dataset
+    has waveforms, else the hysteresis events of the probability). ``streams``:
+    probabilities already streamed (``evaluate``'s), not streamed again."""
     out = {}
-    parts = ws.trials.set_index("trial_id")["part"]
+    meta = ws.trials.set_index("trial_id")
+    parts = meta["part"]
+    extras = meta.get("extra")
     for tid in sorted(ws.trial_rows):
+        # single-latch trials: streaming them (the whole training split, for rows verify
+        # drops) was a third of the Table III jobs' time (MiniRocket streams slowly)
+        if extras is None or expected_latches(extras.loc[tid]) < 2:
+            continue
         got = None if streams is None else streams.get(int(tid))
         ps = stream_probabilities(det, ws.trial(tid)) if got is None else got
         if audio is not None and audio.available:
