@@ -9,6 +9,7 @@ from functools import cache
 from typing import Any
 
 from snapfit.errors import SnapfitError
+from snapfit.sim.backface import crest_mm, face_problem
 from snapfit.sim.beamclick import beam_from_dict
 from snapfit.sim.pad import Pad, pad_from_dict
 from snapfit.sim.parts import END_TYPES, Latch, PartSpec
@@ -59,10 +60,49 @@ def _geometry(c: dict[str, Any], lead_in_mm: float) -> tuple[dict[str, float], f
     return g, clearance, capture
 
 
-def _latch(part: Any, la: dict[str, Any]) -> Latch:
+FACE_KEYS = ("front_deg", "back_deg", "lip_radius_mm")
+
+
+def _back_face(c: dict[str, Any], kw: dict[str, Any]) -> None:
+    """A latch with a back face (sim/backface.py): its drop (the crest's travel) and its
+    pull-in (the crest's end to the part's seat) follow from the faces, the lip's edge
+    radius and the seat; they are filled in here (a value given must agree)."""
+    name = c.get("name")
+    given = [k for k in FACE_KEYS if kw.get(k) is not None]
+    if not given:
+        return
+    if len(given) != len(FACE_KEYS):
+        raise SnapfitError(f"part {name}: a latch with a back face needs all of {list(FACE_KEYS)}")
+    if c.get("geometry") is None:
+        raise SnapfitError(f"part {name}: a latch with a back face needs the geometry block's mu")
+    a, b, r = (float(kw[k]) for k in FACE_KEYS)
+    if why := face_problem(a, b, float(c["geometry"]["mu"])):
+        raise SnapfitError(f"part {name}: latch back face: {why}")
+    if r <= 0:
+        raise SnapfitError(f"part {name}: latch lip_radius_mm must be > 0, got {r}")
+    drop = crest_mm(a, b, r)
+    pull = float(c["seat_mm"]) - (float(kw["start_mm"]) + float(kw["engage_mm"]) + drop)
+    if pull <= 0:
+        raise SnapfitError(
+            f"part {name}: the latch's crest ends at {float(c['seat_mm']) - pull:.3f} mm, "
+            f"not before the seat_mm {c['seat_mm']}: no back face left to pull it in"
+        )
+    for k, v in (("drop_mm", drop), ("pull_mm", pull)):
+        if kw.get(k) is not None and not math.isclose(float(kw[k]), v, abs_tol=1e-9):
+            raise SnapfitError(
+                f"part {name}: a back-face latch's {k} follows from its faces ({v:.4f} mm); "
+                "do not set it"
+            )
+        kw[k] = v
+    kw.update(front_deg=a, back_deg=b, lip_radius_mm=r)
+
+
+def _latch(c: dict[str, Any], la: dict[str, Any]) -> Latch:
+    part = c.get("name")
     kw = dict(la)
     if unknown := set(kw) - set(Latch.__dataclass_fields__):
         raise SnapfitError(f"part {part}: latch has unknown key(s) {sorted(unknown)}")
+    _back_face(c, kw)
     if kw.get("at_mm") is not None:
         at = tuple(float(v) for v in kw["at_mm"])
         if len(at) != 2:
@@ -85,7 +125,7 @@ def part_from_dict(c: dict[str, Any]) -> PartSpec:
     end = dict(c["end"])
     if end.get("type") not in END_TYPES:
         raise SnapfitError(f"part {c.get('name')}: end.type must be one of {END_TYPES}")
-    latches = tuple(_latch(c.get("name"), la) for la in c["latches"])
+    latches = tuple(_latch(c, la) for la in c["latches"])
     if not latches:
         raise SnapfitError(f"part {c.get('name')}: needs at least one latch")
     geometry, clearance, capture = None, c.get("clearance_mm"), c.get("capture_mm")
@@ -129,7 +169,7 @@ def part_from_record(d: dict[str, Any]) -> PartSpec:
     """A PartSpec from its own ``dataclasses.asdict`` record (e.g. a summary.json's
     ``part_spec``): the derived values as they were, nothing re-derived."""
     kw = dict(d)
-    kw["latches"] = tuple(_latch(d.get("name"), la) for la in d["latches"])
+    kw["latches"] = tuple(_latch(d, la) for la in d["latches"])
     kw["modes"] = tuple(tuple(m) for m in d["modes"])
     kw["pad"] = None if d.get("pad") is None else Pad(**d["pad"])
     return PartSpec(**kw)

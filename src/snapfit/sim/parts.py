@@ -11,6 +11,11 @@ back out) and the lateral force on the part; it keeps the state a real latch has
   (negative stiffness: linear drop to zero over ``drop``); once past, the latch holds the
   part in (stiff retention if it rebounds behind the catch). The exact snap onset is the
   time the depth crosses the peak.
+  A latch with a back face (``front_deg``, ``back_deg``, ``lip_radius_mm``: a bevel that a
+  lip rides over, e.g. a lens's V-bevel under the frame's groove lip) follows the bevel's
+  geometry past the peak instead (``BackFace``): the lip's edge (radius r) rolls over the
+  apex, then slides down the back face, where its elastic force pulls the part in until the
+  bevel seats.
 * friction: Coulomb (with optional static/kinetic ratio: stick-slip) + viscous.
 * end of travel: ``barrier`` (stiff seat), ``none`` (soft far rim: overshoot) or
   ``spring_return`` (a preloaded return spring, then the plunger bottoms).
@@ -42,6 +47,7 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from snapfit.sim.backface import BackFace
 from snapfit.sim.beamclick import Beam
 from snapfit.sim.pad import Pad
 
@@ -64,6 +70,13 @@ class Latch:
     name: str = ""
     # the hook's cantilever (its spring-back click, sim/beamclick.py); None: not a beam
     beam: Beam | None = None
+    # a back face past the peak (sim/backface.py): the front and back faces' angles from the
+    # insertion axis and the lip's edge radius; the catalog derives ``drop_mm`` (the crest's
+    # travel) and ``pull_mm`` (crest's end to the part's seat). None: the linear drop
+    front_deg: float | None = None
+    back_deg: float | None = None
+    lip_radius_mm: float | None = None
+    pull_mm: float | None = None
 
 
 @dataclass(frozen=True)
@@ -195,6 +208,7 @@ class SnapLaw:
             (la.start_mm * mm, la.engage_mm * mm, la.f_peak_N, la.drop_mm * mm, la.shape)
             for la in p.latches
         ]
+        self._faces = [self._back_face(la) for la in p.latches]
         self._passed = [self.pre_seated] * len(self._lat)
         self._onset_seen = [self.pre_seated] * len(self._lat)
         self._x0 = p.seat_mm * mm if self.pre_seated else 0.0
@@ -230,6 +244,15 @@ class SnapLaw:
         self._break = p.break_N
         self._k_wall = 1.0e5  # rim/retention stiffness (assumed, plastic on plastic)
         self._c_wall = 400.0  # damping ratio ~0.4 on ~2.5 kg (lossy plastic contact)
+
+    def _back_face(self, la: Latch) -> BackFace | None:
+        if la.back_deg is None:
+            return None
+        assert self.part.geometry is not None and la.pull_mm is not None  # the catalog's checks
+        return BackFace.of(
+            la.front_deg, la.back_deg, la.lip_radius_mm, la.pull_mm, la.f_peak_N,
+            self.part.geometry["mu"],
+        )
 
     @property
     def latched(self) -> bool:
@@ -350,7 +373,10 @@ class SnapLaw:
         """Latch ``i`` at ``u`` past its start: its force, its onset and snap-through."""
         if u <= 0.0:
             return 0.0
+        face = self._faces[i]
         if self._passed[i]:
+            if face is not None:  # the back face's pull-in to the seat (rebound: a wall)
+                return face.past_crest(u - e - r, self._k_wall)
             # rebound behind the catch: the latch holds it
             return -self._k_wall * (e + r - u) if u < e + r else 0.0
         if self._broken:
@@ -359,11 +385,11 @@ class SnapLaw:
             return peak * (u / e) ** shape
         if not self._onset_seen[i]:  # (also when peak and drop are crossed within one step)
             self._onset_seen[i] = self._onset(i, t)
-        if u < e + r:
-            return peak * (1.0 - (u - e) / r)
+        if u < e + r:  # the drop (with a back face: the crest, r = its travel)
+            return face.over_crest(u - e) if face is not None else peak * (1.0 - (u - e) / r)
         self._passed[i] = True
         self.passed_times.append(t)
-        return 0.0
+        return face.past_crest(u - e - r, self._k_wall) if face is not None else 0.0
 
     def _onset(self, i: int, t: float) -> bool:
         self.onsets.append(t)
