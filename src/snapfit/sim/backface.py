@@ -43,7 +43,7 @@ def face_problem(front_deg: float, back_deg: float, mu: float) -> str | None:
     if not (0.0 < front_deg < 90.0 and 0.0 < back_deg < 90.0):
         return f"front_deg and back_deg must lie in (0, 90), got {front_deg}, {back_deg}"
     if front_deg + rho >= 90.0:
-        return f"front_deg {front_deg} + the friction angle {rho:.1f} >= 90: the front face self-locks"
+        return f"front_deg {front_deg} + friction angle {rho:.1f} >= 90: the front face self-locks"
     return None
 
 
@@ -61,8 +61,13 @@ class BackFace:
 
     @classmethod
     def of(
-        cls, front_deg: float, back_deg: float, lip_radius_mm: float, pull_mm: float,
-        f_peak: float, mu: float,
+        cls,
+        front_deg: float,
+        back_deg: float,
+        lip_radius_mm: float,
+        pull_mm: float,
+        f_peak: float,
+        mu: float,
     ) -> BackFace:
         a, b, rho = math.radians(front_deg), math.radians(back_deg), math.atan(mu)
         lip = f_peak / math.tan(a + rho)

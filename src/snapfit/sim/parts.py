@@ -250,7 +250,11 @@ class SnapLaw:
             return None
         assert self.part.geometry is not None and la.pull_mm is not None  # the catalog's checks
         return BackFace.of(
-            la.front_deg, la.back_deg, la.lip_radius_mm, la.pull_mm, la.f_peak_N,
+            la.front_deg,
+            la.back_deg,
+            la.lip_radius_mm,
+            la.pull_mm,
+            la.f_peak_N,
             self.part.geometry["mu"],
         )
 
