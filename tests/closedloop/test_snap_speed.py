@@ -1,9 +1,11 @@
 """How fast the lens snaps through in the closed loop (issue 19), and why.
 
 Measured at this code (trial 0 of seed 0, fixed impedance; ``tests/sim/test_pad.py``'s fast
-DS lookahead): latch drop (label onset to end of drop) 102 ms on the derived pads, 28 ms on
-pads 4x thicker (softer than the latch's negative stiffness), 158 ms rigid; before the dry
-friction (the law's smoothed Coulomb term taken as a damper) 132 / 82 / 158 ms.
+DS lookahead): latch drop (label onset to end of drop) 7 ms on the derived pads with the
+lens's back face (sim/backface.py); with the linear 0.9 mm drop before it, 102 ms on the
+derived pads, 28 ms on pads 4x thicker (softer than that drop's negative stiffness), 158 ms
+rigid; before the dry friction (the law's smoothed Coulomb term taken as a damper) 132 / 82 /
+158 ms.
 """
 
 from __future__ import annotations
@@ -55,4 +57,6 @@ def test_dry_friction_slides_at_its_limit_while_the_lens_creeps(monkeypatch) -> 
     assert sum(at_limit) >= 0.99 * len(creep)
     assert min(d / c for c, d in creep) > 0.5
     drop_ms = (m["snap_s"] - m["onset_label_s"]) * 1e3
-    assert drop_ms < 120.0  # 132 ms with the smoothed friction's damper, 102 ms now
+    # 132 ms with the smoothed friction's damper, 102 ms with the dry friction and the linear
+    # drop, 7 ms with the back face
+    assert drop_ms < 120.0

@@ -1,12 +1,13 @@
 """Grasp pads (snapfit/sim/pad.py): real MuJoCo compliance between the gripper and the part.
 
 Measured at this code (closed loop, trial 0 of seed 0, fixed impedance; the fast DS
-lookahead below): the latch drop (label onset to end of drop) takes 158 ms with the lens
-rigid in the hand (``part.pad=null``), 102 ms on the derived pads (21.0 kN/m), 28 ms on
-pads 4x thicker (5.2 kN/m, softer than the latch's 9-12 kN/m negative stiffness: the lens
-snaps on its own 12 g). With the default lookahead (the command's own): 337 ms rigid,
-174 ms on the pads. (Before the pads' dry friction, sim/pad.py: 132 and 82 ms; 271 ms.)
-"""
+lookahead below), with the lens's back face (sim/backface.py: crest stiffness ~130 kN/m,
+above the pads' 21 kN/m): the latch drop (label onset to end of drop) takes 40 ms with the
+lens rigid in the hand (``part.pad=null``), 7 ms on the derived pads (21.0 kN/m), 7 ms on
+pads 4x thicker (5.2 kN/m; that lens then flies into the far rim at 0.62 m/s and its
+Kelvin-Voigt damping, 100 N s/m set for the arm's 2.5 kg, reads 65 N: a fracture).
+With the linear 0.9 mm drop before (12.2 kN/m, below the pads): 158 / 102 / 28 ms; with the
+default lookahead 337 ms rigid, 174 ms on the pads."""
 
 from __future__ import annotations
 
@@ -27,12 +28,12 @@ from snapfit.sim.part_catalog import load_part, part_from_record
 FAST = ["ds.lookahead_s=0.05", "episode.settle_s=0.5", "controller=impedance"]
 
 
-def _drop_ms(*overrides: str) -> tuple[float, dict]:
+def _drop_ms(*overrides: str, succeeds: bool = True) -> tuple[float, dict]:
     with initialize_config_module("snapfit.conf", version_base="1.3"):
         cfg = compose("closedloop", overrides=[*FAST, *overrides])
     c = trial_cfg(cfg)
     m = run_trial(c, 0).metrics
-    assert m["outcome"] == "success" and m["snap_s"] is not None
+    assert m["snap_s"] is not None and (m["outcome"] == "success" or not succeeds)
     return (m["snap_s"] - m["onset_label_s"]) * 1e3, dataclasses.asdict(c.part_spec)
 
 
@@ -49,12 +50,13 @@ def test_pad_constants_follow_from_the_elastomer() -> None:
 def test_loop_snap_through_is_faster_on_pads_and_an_override_reaches_the_sim() -> None:
     rigid, _ = _drop_ms("part.pad=null")
     padded, spec = _drop_ms()
-    soft, soft_spec = _drop_ms("part.pad.thickness_mm=8")
+    # (the soft pads' lens hits the far rim at speed: module doc)
+    soft, soft_spec = _drop_ms("part.pad.thickness_mm=8", succeeds=False)
     assert spec["pad"]["thickness_mm"] == 2.0 and soft_spec["pad"]["thickness_mm"] == 8.0
-    # the part no longer drags the arm through the whole drop; pads softer than the latch's
-    # negative stiffness let it snap on its own mass (the arms' kilograms stay behind)
-    assert padded < 0.8 * rigid
-    assert soft < 0.4 * padded and soft < 40.0
+    # the part no longer drags the arm through the whole drop: pads softer than the back
+    # face's negative stiffness let it snap on its own mass (the arms' kilograms stay behind)
+    assert padded < 0.5 * rigid and padded < 20.0
+    assert soft <= padded
     # the simulated pad joint has the overridden stiffness (k ~ 1 / t)
     w = BimanualWorld(part_from_record(soft_spec))
     j = w.model.joint("heal/pad").id
