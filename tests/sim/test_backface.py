@@ -100,6 +100,10 @@ def test_back_face_keys_are_checked_in_the_catalog() -> None:
         part_from_dict(_lens_dict(lip_radius_mm=None))
     with pytest.raises(SnapfitError, match="self-locks"):
         part_from_dict(_lens_dict(front_deg=80.0))
+    with pytest.raises(SnapfitError, match="pull_mm belongs to a latch with a back face"):
+        part_from_dict(
+            _lens_dict(front_deg=None, back_deg=None, lip_radius_mm=None, drop_mm=0.9, pull_mm=0.5)
+        )
     with pytest.raises(SnapfitError, match="not before the seat_mm"):
         part_from_dict(_lens_dict(lip_radius_mm=2.0))
     # a summary's record of the part (drop_mm and pull_mm filled in) reads back the same

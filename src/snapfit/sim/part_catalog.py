@@ -70,6 +70,8 @@ def _back_face(c: dict[str, Any], kw: dict[str, Any]) -> None:
     name = c.get("name")
     given = [k for k in FACE_KEYS if kw.get(k) is not None]
     if not given:
+        if kw.get("pull_mm") is not None:
+            raise SnapfitError(f"part {name}: pull_mm belongs to a latch with a back face only")
         return
     if len(given) != len(FACE_KEYS):
         raise SnapfitError(f"part {name}: a latch with a back face needs all of {list(FACE_KEYS)}")
