@@ -28,7 +28,9 @@ end: {type: none, at_mm: 4.0, stiffness_N_m: 6000.0, damping_Ns_m: 100.0}   # so
 # seat damping: contact damping ratio ~0.4 on the arm's ~2.5 kg effective mass (plastic
 # impacts are lossy; restitution ~0.3), c = 0.8 sqrt(2.5 k); assumed
 seat_mm: 3.3            # nominal rest: lens bevel in the groove (lead-in + 2.6 mm, as before);
-                        # the back face's pull-in ends here (the lip at rest on the bevel)
+                        # the back face's pull-in ends here (the lip at rest on the bevel);
+                        # the far rim (end.at_mm 4.0) lies 0.7 mm past it, the overshoot room;
+                        # the loop's arm 2 is still commanded to seat + layout.overtravel_mm
 # Contact geometry (snapfit/sim/parts.py): clearance = (bore - diameter)/2 = 0.3 mm and
 # capture = clearance + lead-in * tan(chamfer) = 1.0 mm follow from it.
 geometry:
