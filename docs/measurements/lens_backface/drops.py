@@ -18,6 +18,7 @@ def job_line(csv: Path) -> str:
     t = pd.read_csv(csv)
     drop = ((t["snap_s"] - t["onset_label_s"]) * 1e3).dropna()
     lat = t["latency_onset_ms"].dropna()
+    lat = lat if len(lat) else pd.Series([np.nan])
     ok = t[t["success"]]
     mix = dict(sorted(Counter(t["outcome"]).items()))
     return (
@@ -26,7 +27,8 @@ def job_line(csv: Path) -> str:
         f"{np.percentile(lat, 50):.0f}/{np.percentile(lat, 95):.0f} ms; F_max "
         f"{t['F_max_N'].mean():.1f} +- {t['F_max_N'].std(ddof=0):.1f} N (successes "
         f"{ok['F_max_N'].mean():.1f} +- {ok['F_max_N'].std(ddof=0):.1f}); pre/post snap "
-        f"{t['F_pre_snap_N'].mean():.1f}/{t['F_post_snap_N'].mean():.1f} N; {mix}"
+        f"{t['F_pre_snap_N'].mean():.1f}/{t['F_post_snap_N'].mean():.1f} N; {mix}; detected "
+        f"{int(t['detected'].sum())}/{len(t)}, false triggers {int(t['false_triggers'].sum())}"
     )
 
 
