@@ -20,6 +20,7 @@ from snapfit.closedloop.trial import run_trial
 from snapfit.errors import SnapfitError
 from snapfit.sim.backface import crest_mm
 from snapfit.sim.collect import TrialSpec, simulate
+from snapfit.sim.latches import MultiLatchLaw, make_law
 from snapfit.sim.part_catalog import load_part, part_from_dict, part_from_record
 from snapfit.sim.parts import SnapLaw
 from snapfit.sim.robots import load_catalog_entry
@@ -124,3 +125,21 @@ def test_the_lens_snaps_through_in_a_few_ms_in_the_loop_and_the_collection_world
     assert facts["outcome"] == "success"
     drop_ms = (facts["snap_through_end_times"][0] - facts["snap_times"][0]) * 1e3
     assert drop_ms < 10.0  # 36 ms with the linear drop
+
+
+def test_a_positioned_latch_with_a_back_face_gives_the_same_law() -> None:
+    """MultiLatchLaw (sim/latches.py) evaluates the same back face per latch point."""
+    part = load_part("lens_frame")
+    one = dataclasses.replace(
+        part, latches=(dataclasses.replace(part.latches[0], at_mm=(0.0, 0.0)),)
+    )
+    law = make_law(one)
+    assert isinstance(law, MultiLatchLaw)
+    xs = np.linspace(0.0, 4.2, 4201)
+    multi = []
+    for i, x in enumerate(xs):
+        law.set_tilt(0.0, 0.0)
+        multi.append(law.step(x * 1e-3, 0.0, 0.0, 0.0, i * 1e-3)[0])
+    f, ref = _quasi_static(part, xs)
+    assert np.allclose(multi, f, atol=1e-12) and min(multi) < -2.0
+    assert law.latch_passed == ref.passed_times
