@@ -20,7 +20,9 @@ mate_mass_kg: 0.025
 #   pull-in -P tan(a' - rho) = -2.69 N at the crest's end, falling linearly (the lip's
 #     deflection on a flat face) to 0 at the seat: 0.785 mm of pull-in (pull_mm), so the lip
 #     overlaps the bevel by 0.785 tan(32.5) = 0.50 mm -- within the 0.64 mm bevel height a
-#     115 deg V across the 2.0 mm edge (geometry.thickness_mm) has
+#     115 deg V across the 2.0 mm edge (geometry.thickness_mm) has. (A flat front face at
+#     32.5 deg would climb that overlap in 0.785 mm, not the rise's 1.6 mm: the rise's length
+#     and shape are not this bevel's, left as they were; only the law past the peak is.)
 latches:
   - {start_mm: 0.7, engage_mm: 1.6, f_peak_N: 11.0, shape: 1.5, front_deg: 32.5, back_deg: 32.5, lip_radius_mm: 0.2}
 friction: {coulomb_N: 1.0, viscous_Ns_m: 4.0, static_ratio: 1.0}
