@@ -129,17 +129,22 @@ def part_acoustics(part: str, default_ms: float, band: str = "broadband") -> Aco
     return Acoustics(decay, f_peak, ())
 
 
+def resonators(fs: float, hooks: Sequence[tuple[float, float]]) -> list[tuple[np.ndarray, ...]]:
+    """(b, a) of a resonator at each hook's f1 with bandwidth f1 eta (Q = 1/eta); a hook
+    above the Nyquist frequency cannot be heard and gets none."""
+    from scipy import signal
+
+    return [signal.iirpeak(f1, Q=1.0 / eta, fs=fs) for f1, eta in hooks if f1 < 0.5 * fs]
+
+
 def hook_band(wave: np.ndarray, fs: float, hooks: Sequence[tuple[float, float]]) -> np.ndarray:
-    """The waveform through a causal resonator at each hook's f1, bandwidth f1 eta, summed
-    (a hook above the Nyquist frequency cannot be heard and adds nothing)."""
+    """The waveform through the hooks' causal resonators, summed."""
     from scipy import signal
 
     x = np.asarray(wave, np.float64)
     out = np.zeros_like(x)
-    for f1, eta in hooks:
-        if f1 < 0.5 * fs:
-            b, a = signal.iirpeak(f1, Q=1.0 / eta, fs=fs)
-            out += signal.lfilter(b, a, x)
+    for b, a in resonators(fs, hooks):
+        out += signal.lfilter(b, a, x)
     return out
 
 
@@ -153,10 +158,8 @@ def band_leak_db(
     if not plate_hz:
         return -np.inf
     h = np.zeros(len(plate_hz), complex)
-    for f1, eta in hooks:
-        if f1 < 0.5 * fs:
-            b, a = signal.iirpeak(f1, Q=1.0 / eta, fs=fs)
-            h += signal.freqz(b, a, worN=np.asarray(plate_hz, float), fs=fs)[1]
+    for b, a in resonators(fs, hooks):
+        h += signal.freqz(b, a, worN=np.asarray(plate_hz, float), fs=fs)[1]
     return float(20.0 * np.log10(np.abs(h).max() + 1e-300))
 
 
@@ -280,6 +283,9 @@ class AudioTrials:
     def __init__(self, ds, cfg: ClickCountCfg) -> None:
         self.ds, self.cfg = ds, cfg
         self.dir = Path(ds.path) / "audio"
+        # ungated events per (trial, part): evaluate and the verifier's heard counts score
+        # the same test trials, and a gate only filters them (count_clicks)
+        self._heard: dict[tuple[int, str], np.ndarray] = {}
 
     @property
     def available(self) -> bool:
@@ -302,12 +308,19 @@ class AudioTrials:
 
     def events(self, trial_id: int, part: str, gate: np.ndarray | None) -> np.ndarray:
         """The counter's latch events (s) of one trial (``gate``: None = ungated)."""
-        wave, fs = self.waveform(trial_id)
-        a = part_acoustics(part, self.cfg.default_decay_ms, self.cfg.band)
-        load = None
-        if a.f_peak_N is not None and "load_axial" in self.ds.channel_names:
-            load = (self.load(trial_id), float(self.ds.sample_rate_hz), LOAD_FRACTION * a.f_peak_N)
-        return count_clicks(wave, fs, a.decay_ms, self.cfg, gate, load, a.hooks, a.plate_hz)
+        key = (int(trial_id), part)
+        if key not in self._heard:
+            wave, fs = self.waveform(trial_id)
+            a = part_acoustics(part, self.cfg.default_decay_ms, self.cfg.band)
+            load = None
+            if a.f_peak_N is not None and "load_axial" in self.ds.channel_names:
+                rate = float(self.ds.sample_rate_hz)
+                load = (self.load(trial_id), rate, LOAD_FRACTION * a.f_peak_N)
+            self._heard[key] = count_clicks(
+                wave, fs, a.decay_ms, self.cfg, None, load, a.hooks, a.plate_hz
+            )
+        ev = self._heard[key]
+        return ev if gate is None else within(ev, gate)
 
 
 def acoustic_metrics(
