@@ -25,6 +25,7 @@ from snapfit.loaders.normalize import Normalizer
 from snapfit.loaders.windows import WindowSet
 from snapfit.models.calibration import sweep_threshold
 from snapfit.models.config import TrainConfig  # noqa: F401  (defined there, re-exported)
+from snapfit.models.flatparams import FlatParams, flat_parameters
 from snapfit.models.focal import focal_loss
 
 CHECKPOINT_FORMAT = "snapfit-model/2"
@@ -244,12 +245,24 @@ class TorchDetector(Detector):
     def _fit_normed(
         self, train: WindowSet, val: WindowSet, cfg: TrainConfig, test: WindowSet | None
     ) -> list[dict]:
-        from tqdm import tqdm
-
         torch.set_num_threads(max(int(cfg.threads), 1))
         torch.manual_seed(cfg.seed)
         self.module = self.build()
-        opt = torch.optim.Adam(self.module.parameters(), lr=cfg.lr)
+        # the optimiser steps one buffer holding every parameter (models/flatparams.py)
+        with flat_parameters(self.module) as params:
+            return self._train_epochs(train, val, cfg, test, params)
+
+    def _train_epochs(
+        self,
+        train: WindowSet,
+        val: WindowSet,
+        cfg: TrainConfig,
+        test: WindowSet | None,
+        params: FlatParams,
+    ) -> list[dict]:
+        from tqdm import tqdm
+
+        opt = torch.optim.Adam(params.params, lr=cfg.lr)
         gen = np.random.default_rng([cfg.seed, 1])
         y_all = torch.from_numpy(train.labels.astype(np.float32))
         best: tuple = ((-1.0, 0.0), None, 0)  # ((val score, -val loss), state, epoch)
@@ -268,8 +281,8 @@ class TorchDetector(Detector):
             for i in range(0, len(order), cfg.batch_size):
                 idx = order[i : i + cfg.batch_size]
                 xb = torch.from_numpy(train.batch(idx))
-                loss = focal_loss(self.module(xb), y_all[idx], cfg.focal_alpha, cfg.focal_gamma)
-                opt.zero_grad(set_to_none=True)
+                loss = self._train_loss(xb, y_all[idx], cfg)
+                params.zero_grad()
                 loss.backward()
                 opt.step()
                 total += loss.item() * len(idx)
@@ -312,6 +325,10 @@ class TorchDetector(Detector):
             self.module.load_state_dict(best[1])
         self.meta["best_epoch"] = best[2] + 1
         return history
+
+    def _train_loss(self, xb: torch.Tensor, yb: torch.Tensor, cfg: TrainConfig) -> torch.Tensor:
+        """The mean focal loss of one training batch (a model may compute it faster)."""
+        return focal_loss(self.module(xb), yb, cfg.focal_alpha, cfg.focal_gamma)
 
     @torch.inference_mode()
     def _proba_normed(self, z: np.ndarray) -> np.ndarray:

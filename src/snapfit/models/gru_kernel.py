@@ -39,6 +39,8 @@ import torch
 from torch import nn
 
 SOURCE = Path(__file__).with_name("gru_kernel.c")
+#: built into the same library: SnapNet's pool + head + focal loss (models/snapnet_head.py)
+HEAD_SOURCE = Path(__file__).with_name("head_kernel.c")
 # Not -ffast-math: gcc 12 then links crtfastmath.o into the library, whose load switches
 # subnormals off (FTZ/DAZ) for the whole process, numpy included. The flags below are
 # -ffast-math's parts that the gate loops need to vectorise (reciprocal and reassociated
@@ -69,7 +71,7 @@ def library() -> ctypes.CDLL | None:
         return None
     from snapfit.dataset.layout import cache_root
 
-    src = SOURCE.read_bytes()
+    src = SOURCE.read_bytes() + HEAD_SOURCE.read_bytes()
     tag = hashlib.sha256(src + " ".join([cc, *FLAGS]).encode()).hexdigest()[:16]
     out = cache_root() / "kernels" / f"gru-{tag}.so"
     if not out.exists():
@@ -78,7 +80,7 @@ def library() -> ctypes.CDLL | None:
         os.close(fd)
         try:  # another process may build the same file: each writes its own, then renames
             subprocess.run(
-                [cc, *FLAGS, "-o", tmp, str(SOURCE), "-lm"],
+                [cc, *FLAGS, "-o", tmp, str(SOURCE), str(HEAD_SOURCE), "-lm"],
                 check=True,
                 capture_output=True,
                 # ~11 s of CPU; generous, for a machine busy with other jobs
@@ -99,6 +101,9 @@ def library() -> ctypes.CDLL | None:
     L, i = ctypes.c_long, ctypes.c_int
     lib.gru_forward.argtypes = [i, i, i, i, i, _P, L, L, L, *[_P] * 11]
     lib.gru_backward.argtypes = [i, i, i, i, i, *[_P] * 9, L, L, L, *[_P] * 9, L, L, L]
+    f = ctypes.c_float
+    lib.head_loss.restype = ctypes.c_int
+    lib.head_loss.argtypes = [i, i, i, i, i, *[_P] * 7, f, _P, _P, f, f, *[_P] * 9]
     return lib
 
 

@@ -27,8 +27,10 @@ import torch.nn.functional as F
 from torch import nn
 
 from snapfit.errors import SnapfitError
+from snapfit.models import snapnet_head
 from snapfit.models.base import Streamer, TorchDetector
-from snapfit.models.config import SnapNetParams, hparam_defaults
+from snapfit.models.config import SnapNetParams, TrainConfig, hparam_defaults
+from snapfit.models.focal import focal_loss
 from snapfit.models.gru_kernel import conv_gru_sequence, gru_sequence
 
 
@@ -98,6 +100,13 @@ class SnapNet(TorchDetector):
 
     def streamer(self) -> Streamer:
         return SnapNetStreamer(self)
+
+    def _train_loss(self, xb: torch.Tensor, yb: torch.Tensor, cfg: TrainConfig) -> torch.Tensor:
+        m = self.module
+        e = m.embed(xb)
+        if snapnet_head.fused_ok(m, e):  # pool + head + loss and their gradients in C
+            return snapnet_head.head_focal_loss(m, e, yb, cfg.focal_alpha, cfg.focal_gamma)
+        return focal_loss(m.head(m.pool(e)).squeeze(-1), yb, cfg.focal_alpha, cfg.focal_gamma)
 
 
 class SnapNetNoAttention(SnapNet):
