@@ -148,6 +148,9 @@ def main(cfg: DictConfig) -> dict[str, Any]:
         "train SnapNet (hold role)",
         "train",
         "model=snapnet",
+        # the deployment protocol (issue 19): positive only while the onset is 30-50 ms
+        # old, so the loop's alarm comes within 50 ms of the snap, not on an old one
+        "protocol=causal",
         f"dataset={work / 'hold-dataset'}",
         f"out={work / 'snapnet-hold'}",
         f"train.seed={cfg.seed}",

@@ -181,6 +181,58 @@ def versus_naive(sets: dict, cfg, repeats: int) -> None:
         f"  naive nn.GRU loop {mr:8.0f} windows/s  (runs: {runs(ref)})\n"
         f"  ratio {mo / mr:.2f}x   load avg {' '.join(f'{x:.2f}' for x in os.getloadavg())}"
     )
+    if gru_kernel.library() is not None:
+        arithmetic_ceiling(train, mo, mr)
+
+
+def _median_s(f, n: int) -> float:  # noqa: ANN001
+    for _ in range(3):
+        f()
+    ts = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        f()
+        ts.append(time.perf_counter() - t0)
+    return float(np.median(ts))
+
+
+def arithmetic_ceiling(train, ours: float, naive: float) -> None:  # noqa: ANN001
+    """What the arithmetic allows: SnapNet's encoder FLOPs per training window, the fused
+    kernel's rate (forward + backward of one 64-window batch) and a large float32 GEMM's
+    on the same thread (MKL: the practical peak of this core), so the windows/s a kernel
+    running at the GEMM rate with nothing else in the epoch would give, and its ratio to
+    the naive loop."""
+    import torch
+
+    import snapfit.models as M
+    from snapfit.models import gru_kernel
+
+    m = M.get("snapnet").build()
+    J, T = train.view.shape[2], train.window
+    F, H, K = m.conv.out_channels, m.gru.hidden_size, m.conv.kernel_size[0]
+    steps = J * (T - K + 1)  # GRU steps per window: one sequence per joint
+    G = 3 * H
+    # per step, in multiply-adds: forward W_ih x and W_hh h (+ the conv), backward the
+    # two mat-vecs back (dh, dx) and the two weight-gradient outer products
+    flop = 2 * steps * (G * (F + H) + K * F + 2 * G * (F + H))
+    x = torch.randn(64 * J, T)
+    w = (m.gru.weight_ih_l0, m.gru.bias_ih_l0, m.gru.weight_hh_l0, m.gru.bias_hh_l0)
+
+    def kernel_batch() -> None:
+        gru_kernel._FusedConvGRU.apply(x, m.conv.weight, m.conv.bias, *w, True).sum().backward()
+
+    t_kernel = _median_s(kernel_batch, 30)
+    a, b = torch.randn(1024, 1024), torch.randn(1024, 1024)
+    gemm = 2 * 1024**3 / _median_s(lambda: a @ b, 10)
+    rate = 64 * flop / t_kernel
+    ceiling = gemm / flop
+    print(
+        f"  arithmetic: {flop / 1e6:.1f} MFLOP per training window in the encoder; the fused"
+        f" kernel runs {rate / 1e9:.0f} GFLOP/s (forward + backward of a 64-window batch in"
+        f" {t_kernel * 1e3:.2f} ms), a 1024^2 GEMM {gemm / 1e9:.0f} GFLOP/s ({rate / gemm:.0%});"
+        f" the kernel at the GEMM rate and nothing else would train {ceiling:.0f} windows/s ="
+        f" {ceiling / naive:.2f}x the naive loop (ours: {ours / ceiling:.0%} of that)"
+    )
 
 
 def epoch_cpu(sets: dict, names: list[str]) -> None:

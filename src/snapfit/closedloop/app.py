@@ -125,6 +125,7 @@ def aggregate_sweep(sweep_dir: Path) -> Path | None:
         s = summarise(doc["trials"])  # from the per-trial rows: one definition of every column
         # the swept perception error and stiffness, as configured (for the sweep figures)
         s["misalignment_sd_mm"] = doc["config"]["misalignment_mm"]
+        s["seed"] = doc["config"]["seed"]  # rows compared with impedance on the same draws
         s["k_trans"] = doc["config"]["controller"]["k_trans"]
         s["guard_N"] = load_robot(doc["config"]["robots"][1]).collision_force_N
         sums.append(s)

@@ -171,6 +171,12 @@ def table_rows(summaries: list[dict[str, Any]]) -> list[dict[str, str]]:
     return rows
 
 
+def _pairing(s: dict[str, Any]) -> tuple:
+    """What a scheme's row shares with the fixed-impedance row it is compared with: the
+    same part, seed (so the same perception draws), perception error and overtravel."""
+    return (s["part"], s.get("seed"), s.get("misalignment_sd_mm"), s["overtravel_mm"])
+
+
 def write_table(out: Path, summaries: list[dict[str, Any]]) -> Path:
     rows = table_rows(summaries)
     part = summaries[0]["part"]
@@ -184,12 +190,14 @@ def write_table(out: Path, summaries: list[dict[str, Any]]) -> Path:
         f"eps_dec {ds['eps_dec_mm']} mm.\n\n"
     )
     md = "\n".join(table_lines(TABLE_COLS, ([r[c] for c in TABLE_COLS] for r in rows))) + "\n"
-    # F_max change relative to fixed impedance on the same trajectory (the paper's ~30% claim)
-    base = {s["overtravel_mm"]: s for s in summaries if s["controller"] == "impedance"}
+    # F_max change relative to fixed impedance on the same trials (the paper's ~30% claim):
+    # the impedance job of the same seed, perception error and overtravel
+    base = {_pairing(s): s for s in summaries if s["controller"] == "impedance"}
     many = len({s["overtravel_mm"] for s in summaries}) > 1
+    seeds = len({s.get("seed") for s in summaries}) > 1
     lines = []
     for s in sorted(summaries, key=_row_order):
-        ref = base.get(s["overtravel_mm"])
+        ref = base.get(_pairing(s))
         b = ref["F_max_mean_N"] if ref else float("nan")
         b_ok = ref.get("F_max_success_mean_N", float("nan")) if ref else float("nan")
         if s["controller"] == "impedance" or not np.isfinite(b) or b <= 0:
@@ -197,6 +205,7 @@ def write_table(out: Path, summaries: list[dict[str, Any]]) -> Path:
         name = f"{s['controller']}/{s['detector']}"
         name += f" ({s['vic_schedule']})" if s["controller"] == "vic" else ""
         name += f", overtravel {s['overtravel_mm']:g} mm" if many else ""
+        name += f", seed {s['seed']}" if seeds else ""
         if s["successes"] == 0 and s["F_max_mean_N"] == 0.0:
             lines.append(f"- {name}: no insertion (every trial halted before contact)")
             continue
