@@ -73,30 +73,73 @@ AXIS_LABELS = {
 }
 
 
+def _jam_reasons(s: dict[str, Any]) -> dict[str, int]:
+    """A job's jams by cause (older summaries without causes: all as "jam")."""
+    if "jam_reasons" in s:
+        return s["jam_reasons"]
+    return {"jam": s["outcomes"]["jam"]} if s["outcomes"].get("jam") else {}
+
+
+def _pool(ss: list[dict[str, Any]]) -> dict[str, Any]:
+    """Jobs at one sweep point (its seeds) as one: success and jams over all their trials,
+    F_max's mean and sd over all their trials, the worst chamfer force."""
+    n = sum(s["trials"] for s in ss)
+    m = sum(s["trials"] * s["F_max_mean_N"] for s in ss) / n
+    var = sum(s["trials"] * (s["F_max_std_N"] ** 2 + (s["F_max_mean_N"] - m) ** 2) for s in ss)
+    jams: dict[str, int] = {}
+    for s in ss:
+        for k, v in _jam_reasons(s).items():
+            jams[k] = jams.get(k, 0) + v
+    return {
+        "trials": n,
+        "success_pct": 100 * sum(s["successes"] for s in ss) / n,
+        "seed_success_pct": [100 * s["successes"] / s["trials"] for s in ss],
+        "F_max": (m, float(np.sqrt(var / n))),
+        "jam_pct": {k: 100 * v / n for k, v in jams.items()},
+        "F_chamfer": max(s.get("F_chamfer_max_N", np.nan) for s in ss),
+    }
+
+
 def plot_success_vs(path: Path, summaries: list[dict[str, Any]], key: str) -> None:
-    """Success rate, F_max and the share of jams against a swept config value, one line
-    per scheme (the perception-error and stiffness sweeps of issue 14)."""
+    """Success rate, F_max, jams by cause and the chamfer force against a swept config
+    value, one line per scheme, the seeds at each point pooled (small marks: each seed's
+    success) (the perception-error and stiffness sweeps of issue 14)."""
     plt = _plt()
     fig, axes = plt.subplots(1, 4, figsize=(16, 3.8))
-    schemes: dict[str, list[dict[str, Any]]] = {}
+    schemes: dict[str, dict[float, list[dict[str, Any]]]] = {}
     for s in summaries:
-        schemes.setdefault(f"{s['controller']} / {s['detector']}", []).append(s)
+        name = f"{s['controller']} / {s['detector']}"
+        schemes.setdefault(name, {}).setdefault(s[key], []).append(s)
     guard = summaries[0].get("guard_N")
-    for name, ss in sorted(schemes.items()):
-        ss = sorted(ss, key=lambda s: s[key])
-        x = [s[key] for s in ss]
-        axes[0].plot(x, [100 * s["successes"] / s["trials"] for s in ss], marker="o", label=name)
-        m = np.array([s["F_max_mean_N"] for s in ss])
-        axes[1].errorbar(x, m, yerr=[s["F_max_std_N"] for s in ss], marker="o", capsize=3)
-        jams = [100 * s["outcomes"].get("jam", 0) / s["trials"] for s in ss]
-        axes[2].plot(x, jams, marker="o")
-        axes[3].plot(x, [s.get("F_chamfer_max_N", np.nan) for s in ss], marker="o")
+    causes = sorted({k for s in summaries for k in _jam_reasons(s)})
+    styles = dict(zip(causes, ("-", "--", ":", "-."), strict=False))
+    for name, points in sorted(schemes.items()):
+        x = sorted(points)
+        pooled = [_pool(points[v]) for v in x]
+        line = axes[0].plot(x, [p["success_pct"] for p in pooled], marker="o", label=name)[0]
+        for v, p in zip(x, pooled, strict=True):
+            axes[0].plot([v] * len(p["seed_success_pct"]), p["seed_success_pct"], ".",
+                         color=line.get_color(), alpha=0.4)  # fmt: skip
+        axes[1].errorbar(
+            x, [p["F_max"][0] for p in pooled], yerr=[p["F_max"][1] for p in pooled],
+            marker="o", capsize=3, color=line.get_color(),
+        )  # fmt: skip
+        for cause in causes:
+            axes[2].plot(
+                x, [p["jam_pct"].get(cause, 0.0) for p in pooled], marker="o",
+                ls=styles.get(cause, "-"), color=line.get_color(), label=f"{name}: {cause}",
+            )  # fmt: skip
+        axes[3].plot(x, [p["F_chamfer"] for p in pooled], marker="o", color=line.get_color())
     if guard:
         for ax in axes[1], axes[3]:
             ax.axhline(guard, color="r", ls="--", lw=1, label="force guard")
         axes[3].legend(fontsize=7)
-    n = sorted({s["trials"] for s in summaries})
-    labels = ("success (%)", "F_max (N)", "jams (% of trials)", "peak force on the chamfer (N)")
+    n = sorted({p for pts in schemes.values() for ss in pts.values() for p in [len(ss)]})
+    trials = sorted(
+        {sum(s["trials"] for s in ss) for pts in schemes.values() for ss in pts.values()}
+    )
+    labels = ("success (%)", "F_max (N), mean +- sd", "jams (% of trials), by cause",
+              "peak force on the chamfer (N)")  # fmt: skip
     for ax, yl in zip(axes, labels, strict=True):
         ax.set_xlabel(AXIS_LABELS.get(key, key))
         ax.set_ylabel(yl)
@@ -104,8 +147,11 @@ def plot_success_vs(path: Path, summaries: list[dict[str, Any]], key: str) -> No
     axes[0].set_ylim(-5, 105)
     axes[2].set_ylim(-5, 105)
     axes[0].legend(fontsize=7)
+    axes[2].legend(fontsize=7)
+    seeds = f" ({'/'.join(map(str, n))} seeds pooled)" if max(n) > 1 else ""
     axes[0].set_title(
-        f"{summaries[0]['part']}, {'/'.join(map(str, n))} trials per point", fontsize=9
+        f"{summaries[0]['part']}, {'/'.join(map(str, trials))} trials per point{seeds}",
+        fontsize=9,
     )
     if key == "k_trans":
         ticks = sorted({s[key] for s in summaries})

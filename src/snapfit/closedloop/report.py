@@ -50,8 +50,11 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     dec = _ms([r["eps_dec_mm"] for r in rows])
     outcomes: dict[str, int] = {}
     verdicts: dict[str, int] = {}  # the assembly verdicts (sim/latches.py; issue 16)
+    jams: dict[str, int] = {}  # why: rim (outside the capture), chamfer, wedged
     for r in rows:
         outcomes[r["outcome"]] = outcomes.get(r["outcome"], 0) + 1
+        if r["outcome"] == "jam":
+            jams[r.get("jam") or "?"] = jams.get(r.get("jam") or "?", 0) + 1
         v = r.get("verdict") or "-"
         verdicts[v] = verdicts.get(v, 0) + 1
     sim = sum(r["sim_s"] for r in rows)
@@ -67,6 +70,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "trials": n,
         "successes": ok,
         "outcomes": outcomes,
+        "jam_reasons": jams,
         "verdicts": verdicts,
         "F_max_mean_N": f[0],
         "F_max_std_N": f[1],
