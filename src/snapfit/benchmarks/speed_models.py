@@ -196,12 +196,13 @@ def _median_s(f, n: int) -> float:  # noqa: ANN001
     return float(np.median(ts))
 
 
-def arithmetic_ceiling(train, ours: float, naive: float) -> None:  # noqa: ANN001
+def arithmetic_ceiling(train, ours: float, naive: float, rounds: int = 5) -> None:  # noqa: ANN001
     """What the arithmetic allows: SnapNet's encoder FLOPs per training window, the fused
     kernel's rate (forward + backward of one 64-window batch) and a large float32 GEMM's
-    on the same thread (MKL: the practical peak of this core), so the windows/s a kernel
-    running at the GEMM rate with nothing else in the epoch would give, and its ratio to
-    the naive loop."""
+    on the same thread (MKL: the practical peak of this core), in alternating rounds (the
+    core's speed moves with what its sibling hyperthread runs: a GEMM read 109 and 165
+    GFLOP/s in two runs a minute apart), so the windows/s a kernel running at the GEMM
+    rate with nothing else in the epoch would give, and its ratio to the naive loop."""
     import torch
 
     import snapfit.models as M
@@ -221,16 +222,20 @@ def arithmetic_ceiling(train, ours: float, naive: float) -> None:  # noqa: ANN00
     def kernel_batch() -> None:
         gru_kernel._FusedConvGRU.apply(x, m.conv.weight, m.conv.bias, *w, True).sum().backward()
 
-    t_kernel = _median_s(kernel_batch, 30)
     a, b = torch.randn(1024, 1024), torch.randn(1024, 1024)
-    gemm = 2 * 1024**3 / _median_s(lambda: a @ b, 10)
-    rate = 64 * flop / t_kernel
+    rates, gemms = [], []
+    for _ in range(rounds):
+        rates.append(64 * flop / _median_s(kernel_batch, 10))
+        gemms.append(2 * 1024**3 / _median_s(lambda: a @ b, 5))
+    share = float(np.median(np.divide(rates, gemms)))
+    gemm = float(np.median(gemms))
     ceiling = gemm / flop
     print(
         f"  arithmetic: {flop / 1e6:.1f} MFLOP per training window in the encoder; the fused"
-        f" kernel runs {rate / 1e9:.0f} GFLOP/s (forward + backward of a 64-window batch in"
-        f" {t_kernel * 1e3:.2f} ms), a 1024^2 GEMM {gemm / 1e9:.0f} GFLOP/s ({rate / gemm:.0%});"
-        f" the kernel at the GEMM rate and nothing else would train {ceiling:.0f} windows/s ="
+        f" kernel (forward + backward of a 64-window batch) runs at {share:.0%} of a 1024^2"
+        f" GEMM's rate (median of {rounds} alternating rounds; GEMM"
+        f" {min(gemms) / 1e9:.0f}-{max(gemms) / 1e9:.0f} GFLOP/s); at the median GEMM rate,"
+        f" with nothing else in the epoch, training would run {ceiling:.0f} windows/s ="
         f" {ceiling / naive:.2f}x the naive loop (ours: {ours / ceiling:.0%} of that)"
     )
 
