@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from snapfit.closedloop.figures import _pool, plot_success_vs
-from snapfit.closedloop.report import summarise, write_table
+from snapfit.closedloop.report import summarise, sweep_labels, write_table
 
 
 def _summary(controller: str, seed: int, f_max: float) -> dict:
@@ -70,3 +70,26 @@ def test_sweep_points_pool_their_seeds_and_count_jams_by_cause(tmp_path: Path) -
     stiff = dict(seed0, k_trans=1e6)
     plot_success_vs(tmp_path / "sweep.png", [seed0, seed1, stiff], "k_trans")
     assert (tmp_path / "sweep.png").stat().st_size > 10_000
+
+
+def test_sweep_rows_name_the_values_that_differ_between_jobs() -> None:
+    def cfg(name: str, k: float, seed: int) -> dict:
+        return {
+            "seed": seed,
+            "misalignment_mm": 0.5,
+            "controller": {"name": name, "k_trans": k},
+            "detector": {"label": "oracle"},
+            "part_spec": {"name": "lens_frame", "latches": [{"f_peak_N": 9.5}]},
+        }
+
+    stiff = [cfg("position", k, s) for k in (3e4, 1e6) for s in (0, 1)]
+    assert sweep_labels(stiff) == [
+        "controller.k_trans=30000.0 seed=0",
+        "controller.k_trans=30000.0 seed=1",
+        "controller.k_trans=1000000.0 seed=0",
+        "controller.k_trans=1000000.0 seed=1",
+    ]
+    # a controller's gains change with its name: its column says which row it is
+    schemes = [cfg("position", 3e4, 0), cfg("impedance", 2e3, 0)]
+    assert sweep_labels(schemes) == ["", ""]
+    assert sweep_labels([cfg("vic", 2e3, 0)]) == [""]

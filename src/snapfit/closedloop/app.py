@@ -28,7 +28,7 @@ from snapfit.closedloop.figures import (
     plot_schedules,
     plot_success_vs,
 )
-from snapfit.closedloop.report import summarise, write_table
+from snapfit.closedloop.report import summarise, sweep_labels, write_table
 from snapfit.closedloop.trial import run_trial
 from snapfit.dataset.atomic import write_json_atomic, write_text_atomic
 from snapfit.provenance import git_sha
@@ -116,13 +116,18 @@ SWEEP_FIGURES = {
 
 def aggregate_sweep(sweep_dir: Path) -> Path | None:
     """Rebuild the sweep's table and contact-force figure from every finished job."""
-    jobs = sorted(p.parent for p in Path(sweep_dir).glob("*/summary.json"))
+    jobs = sorted(
+        (p.parent for p in Path(sweep_dir).glob("*/summary.json")),
+        key=lambda j: (int(j.name) if j.name.isdigit() else 1 << 62, j.name),  # job order
+    )
     if not jobs:
         return None
     sums, groups = [], []
-    for j in jobs:
-        doc = json.loads((j / "summary.json").read_text())
+    docs = [json.loads((j / "summary.json").read_text()) for j in jobs]
+    labels = sweep_labels([d["config"] for d in docs])
+    for j, doc, label in zip(jobs, docs, labels, strict=True):
         s = summarise(doc["trials"])  # from the per-trial rows: one definition of every column
+        s["sweep"] = label
         # the swept perception error and stiffness, as configured (for the sweep figures)
         s["misalignment_sd_mm"] = doc["config"]["misalignment_mm"]
         s["seed"] = doc["config"]["seed"]  # rows compared with impedance on the same draws

@@ -141,13 +141,44 @@ def _row_order(s: dict[str, Any]) -> tuple:
     )
 
 
+def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def sweep_labels(configs: list[dict[str, Any]]) -> list[str]:
+    """Per job, the config values that differ between a sweep's jobs ("seed=1
+    controller.k_trans=100000"), so that its table rows say which job they are. The
+    controller's and detector's own settings are left to their columns when those are
+    swept (a controller's gains change with its name), and the part's constants to the
+    part (they change with it)."""
+    flat = [_flat(c) for c in configs]
+    keys = sorted(set().union(*flat)) if flat else []
+
+    def varies(k: str) -> bool:
+        return len({repr(f.get(k)) for f in flat}) > 1
+
+    skip = ["part_spec."]
+    for group, name in (("controller.", "controller.name"), ("detector.", "detector.label")):
+        if varies(name):
+            skip.append(group)
+    shown = [k for k in keys if varies(k) and not k.startswith(tuple(skip))]
+    return [" ".join(f"{k}={f.get(k)}" for k in shown) for f in flat]
+
+
 def table_rows(summaries: list[dict[str, Any]]) -> list[dict[str, str]]:
     rows = []
-    for s in sorted(summaries, key=_row_order):
+    for s in sorted(summaries, key=_row_order):  # stable: a sweep's jobs in their order
         paper = _paper_scheme(s)
         n, ok = s["trials"], s["successes"]
         rows.append(
             {
+                "sweep": s.get("sweep", ""),
                 "controller": s["controller"],
                 "detector": s["detector"],
                 "schedule": s["vic_schedule"] if s["controller"] == "vic" else "-",
@@ -193,7 +224,9 @@ def write_table(out: Path, summaries: list[dict[str, Any]]) -> Path:
         f"Paper DS table: eps_sync {ds['eps_sync_mm']} mm, "
         f"eps_dec {ds['eps_dec_mm']} mm.\n\n"
     )
-    md = "\n".join(table_lines(TABLE_COLS, ([r[c] for c in TABLE_COLS] for r in rows))) + "\n"
+    # a sweep's rows say which job they are (sweep_labels), single jobs need no such column
+    cols = (("sweep",) if any(r["sweep"] for r in rows) else ()) + TABLE_COLS
+    md = "\n".join(table_lines(cols, ([r[c] for c in cols] for r in rows))) + "\n"
     # F_max change relative to fixed impedance on the same trials (the paper's ~30% claim):
     # the impedance job of the same seed, perception error and overtravel
     base = {_pairing(s): s for s in summaries if s["controller"] == "impedance"}
@@ -224,8 +257,8 @@ def write_table(out: Path, summaries: list[dict[str, Any]]) -> Path:
     md += "\n" + "\n".join(lines) + "\n" if lines else ""
     write_text_atomic(out / "table.md", head + md)
     buf = io.StringIO()
-    wr = csv.DictWriter(buf, fieldnames=list(TABLE_COLS))
+    wr = csv.DictWriter(buf, fieldnames=list(cols))
     wr.writeheader()
-    wr.writerows(rows)
+    wr.writerows({c: r[c] for c in cols} for r in rows)
     write_text_atomic(out / "table.csv", buf.getvalue())
     return out / "table.md"
