@@ -6,7 +6,7 @@ Why: after the fused encoder, these ~60 small tensor ops (forward and autograd's
 backward) were ~1.2 ms of each 64-window batch on one thread, the largest part of an
 epoch outside the encoder (issue 17's profile); the kernel computes the same equations
 in ~0.1 ms. It runs only while training (grad enabled, module in train mode) and only
-where the kernel is built; scoring, checkpoints and the streamer use the module itself.
+where the fused GRU encoder runs; scoring, checkpoints and the streamer use the module itself.
 The dropout mask is drawn from torch's generator as ``nn.Dropout`` draws it.
 ``tests/models/test_snapnet_head.py`` compares the loss and every gradient with
 autograd through the module.
@@ -67,7 +67,11 @@ def fused_ok(module: torch.nn.Module, e: torch.Tensor) -> bool:
         and e.device.type == "cpu"
         and len(head) == 4
         and isinstance(head[1], torch.nn.ReLU)
-        and gru_kernel.library() is not None
+        # with the fused encoder only: where nn.GRU runs, the head's ops are a small part
+        # of a batch, and the library is then not built (or its build failure reported)
+        # by the head alone
+        and module.gru is not None
+        and gru_kernel.fused_ok(module.gru, e)
     )
 
 
