@@ -134,10 +134,9 @@ def plot_success_vs(path: Path, summaries: list[dict[str, Any]], key: str) -> No
         for ax in axes[1], axes[3]:
             ax.axhline(guard, color="r", ls="--", lw=1, label="force guard")
         axes[3].legend(fontsize=7)
-    n = sorted({p for pts in schemes.values() for ss in pts.values() for p in [len(ss)]})
-    trials = sorted(
-        {sum(s["trials"] for s in ss) for pts in schemes.values() for ss in pts.values()}
-    )
+    groups = [ss for pts in schemes.values() for ss in pts.values()]  # jobs per point
+    n = sorted({len(ss) for ss in groups})  # seeds per point
+    trials = sorted({sum(s["trials"] for s in ss) for ss in groups})
     labels = ("success (%)", "F_max (N), mean +- sd", "jams (% of trials), by cause",
               "peak force on the chamfer (N)")  # fmt: skip
     for ax, yl in zip(axes, labels, strict=True):

@@ -54,7 +54,8 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     for r in rows:
         outcomes[r["outcome"]] = outcomes.get(r["outcome"], 0) + 1
         if r["outcome"] == "jam":
-            jams[r.get("jam") or "?"] = jams.get(r.get("jam") or "?", 0) + 1
+            why = r.get("jam") or "?"
+            jams[why] = jams.get(why, 0) + 1
         v = r.get("verdict") or "-"
         verdicts[v] = verdicts.get(v, 0) + 1
     sim = sum(r["sim_s"] for r in rows)

@@ -14,15 +14,10 @@ autograd through the module.
 
 from __future__ import annotations
 
-import ctypes
-
 import torch
 
 from snapfit.models import gru_kernel
-
-
-def _ptr(t: torch.Tensor | None):  # noqa: ANN202
-    return None if t is None else ctypes.cast(t.data_ptr(), gru_kernel._P)
+from snapfit.models.gru_kernel import _ptr
 
 
 class _HeadLoss(torch.autograd.Function):
