@@ -75,6 +75,17 @@ def test_an_explicit_gap_leaves_out_only_the_just_past() -> None:
     assert len(starts) == 251 - 6 and (lab[lag > 8] == 0).all()
 
 
+def test_lead_leaves_out_the_windows_just_before_the_onset() -> None:
+    p = causal(window=50, neg_per_trial=None, neg_stride=1, lead_s=0.05)
+    starts, lab = label_trial(300, np.array([150]), p, 100.0)
+    lag = starts + 49 - 150
+    assert not (set(range(-5, 3)) & set(lag.tolist()))  # -5..-1 now left out, 0..2 as before
+    assert sorted(lag[lab == 1].tolist()) == [3, 4, 5]
+    assert lag[(lab == 0) & (lag < 0)].max() == -6 and len(starts) == 251 - 47 - 5
+    with pytest.raises(SnapfitError, match="lead_s"):
+        causal(lead_s=-0.01)
+
+
 def test_hard_negatives_survive_thinning() -> None:
     p = causal(window=50, neg_per_trial=5, neg_stride=4, hard_s=0.1)
     contact, release = 80, 220

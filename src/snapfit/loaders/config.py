@@ -46,6 +46,14 @@ class Protocol:
     # A negative with a hard-negative event (first contact, release, a confounder) in its
     # most recent hard_s is kept even when neg_per_trial / neg_stride thin the rest.
     gap_s: float | None = None
+    # causal: windows ending up to lead_s BEFORE an onset are left out too. 0 (default):
+    # they are negatives. Why one may want it: the event metric credits an alarm up to
+    # event.early_s (0.05 s) before a label onset, and labels carry an annotation jitter
+    # (synthesis: 10 ms sd, assumed), so a negative there teaches the model to withhold
+    # an alarm the metric would count; on a part whose contact and latch rise come just
+    # before the snap (lens_frame, README "Window length") such negatives hold nearly the
+    # evidence of the positives after it.
+    lead_s: float = 0.0
     hard_s: float = 0.1
 
     def __post_init__(self) -> None:
@@ -59,7 +67,10 @@ class Protocol:
         for k in ("pos_stride", "neg_stride", "stride"):
             if getattr(self, k) < 1:
                 raise SnapfitError(f"protocol.{k} must be >= 1, got {getattr(self, k)}")
-        for k in ("pre_s", "transient_s", "guard_s", "lag_min_s", "lag_max_s", "gap_s", "hard_s"):
+        for k in (
+            "pre_s", "transient_s", "guard_s", "lag_min_s", "lag_max_s", "gap_s", "lead_s",
+            "hard_s",
+        ):  # fmt: skip
             if getattr(self, k) is not None and getattr(self, k) < 0:
                 raise SnapfitError(f"protocol.{k} must be >= 0, got {getattr(self, k)}")
         if self.lag_max_s < self.lag_min_s:

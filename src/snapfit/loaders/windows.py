@@ -23,7 +23,8 @@ Labelling rules (sample index ``s`` = snap onset, window rows ``[a, a+T)``,
   derives ``lag_min`` from the sensor chain's delay and sets ``lag_max`` so that the last
   positive window ends <= 50 ms after the onset). Windows with an onset lag in
   ``[0, lag_min)`` (not visible yet) or ``(lag_max, lag_max + gap]`` (too old to be on
-  time; by default every window that still holds the onset) are left out. Every other
+  time; by default every window that still holds the onset) are left out, and with
+  ``lead_s`` also those ending up to ``lead`` rows before an onset. Every other
   window of the trial is a negative, taken every ``neg_stride`` rows and thinned to
   ``neg_per_trial``; but a negative whose most recent ``hard`` rows hold a hard-negative
   event (:func:`hard_negative_times`: first contact, release, trajectory
@@ -90,17 +91,18 @@ def _causal(
     lo, hi = round(proto.lag_min_s * rate_hz), round(proto.lag_max_s * rate_hz)
     recent = round(proto.hard_s * rate_hz)
     gap = T - 1 - hi if proto.gap_s is None else round(proto.gap_s * rate_hz)
+    lead = round(proto.lead_s * rate_hz)
     if hi > T - 1:
         raise SnapfitError(
             f"causal: lag_max_s ({proto.lag_max_s} s = {hi} samples) must lie inside "
             f"the window ({T} samples)"
         )
     pos = np.zeros(len(starts), bool)
-    out = np.zeros(len(starts), bool)  # left out: onset not yet visible, or just past
+    out = np.zeros(len(starts), bool)  # left out: onset about to come, not yet visible, just past
     for s in onsets:
         lag = end - s
         pos |= (lag >= lo) & (lag <= hi)
-        out |= ((lag >= 0) & (lag < lo)) | ((lag > hi) & (lag <= hi + gap))
+        out |= ((lag >= -lead) & (lag < lo)) | ((lag > hi) & (lag <= hi + gap))
     out &= ~pos
     neg = ~pos & ~out
     is_hard = _recent(end, hard, recent) & neg
