@@ -12,6 +12,7 @@ default lookahead 337 ms rigid, 174 ms on the pads."""
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,9 +21,10 @@ from hydra import compose, initialize_config_module
 from snapfit.closedloop.config import trial_cfg
 from snapfit.closedloop.trial import run_trial
 from snapfit.errors import SnapfitError
+from snapfit.sim import bimanual, world
 from snapfit.sim.bimanual import BimanualWorld
 from snapfit.sim.collect import TrialSpec, simulate
-from snapfit.sim.pad import pad_from_dict
+from snapfit.sim.pad import PHYSICS_STEP_S, pad_from_dict
 from snapfit.sim.part_catalog import load_part, part_from_record
 
 FAST = ["ds.lookahead_s=0.05", "episode.settle_s=0.5", "controller=impedance"]
@@ -87,3 +89,22 @@ def test_a_trial_does_not_inherit_the_last_ones_friction() -> None:
     simulate(TrialSpec(trial_id=4, part="lens_frame", speed_mm_s=100.0))  # ends seated, loaded
     again, facts_b, _ = simulate(TrialSpec(trial_id=3, part="lens_frame", speed_mm_s=50.0))
     assert np.array_equal(first.sens, again.sens) and facts_a == facts_b
+
+
+def test_a_rim_jammed_lens_on_its_pads_stays_bounded(tmp_path: Path) -> None:
+    """Trial 58 of `synth preset=paper`: the lens lands 1.14 mm off the frame's axis at
+    64 mm/s and jams on the rim. The jam wall (1e5 N/m, 400 N s/m) on the 12 g lens used to
+    switch its damper on and off every step until the arm blew up (f_max 49 kN, the tool
+    tip at 32 m/s, joint speeds ~120 rad/s; 8 such trials in that dataset); now it stays a
+    jam pressed at the rim (SnapLaw._light_wall)."""
+    from snapfit.synth import app
+
+    assert PHYSICS_STEP_S == world.TIMESTEP == bimanual.TIMESTEP
+    with initialize_config_module("snapfit.conf", version_base="1.3"):
+        cfg = compose("synth", overrides=["preset=paper", f"out={tmp_path}"])
+    spec = app.plan_trial(app.resolve_options(cfg, tmp_path), 58)
+    log, facts, _ = simulate(spec)
+    tip = log.phys[: log.n, 10:13]
+    tip_speed = np.abs(np.diff(tip, axis=0)).max() / PHYSICS_STEP_S
+    assert spec.part == "lens_frame" and facts["outcome"] == "jam"
+    assert facts["f_max_N"] < 60.0 and tip_speed < 0.5

@@ -49,7 +49,7 @@ from typing import Any
 
 from snapfit.sim.backface import BackFace
 from snapfit.sim.beamclick import Beam
-from snapfit.sim.pad import Pad
+from snapfit.sim.pad import PHYSICS_STEP_S, Pad
 
 END_TYPES = ("barrier", "none", "spring_return")
 # m/s: smoothing of sign(v) in Coulomb friction applied from Python (stable at dt = 1 ms);
@@ -333,8 +333,11 @@ class SnapLaw:
         if self.jammed:
             # a stiff wall where it stuck (rim or bore), friction against sliding sideways
             u = x - self._jam_at
-            f = max(self._k_wall * u + self._c_wall * v, 0.0) if u > 0.0 else 0.0
-            self.last_damping = self._c_wall if f > 0.0 else 0.0
+            if self.dry_friction:  # a part of a few grams on grasp pads: see _light_wall
+                f, self.last_damping = self._light_wall(u, v)
+            else:
+                f = max(self._k_wall * u + self._c_wall * v, 0.0) if u > 0.0 else 0.0
+                self.last_damping = self._c_wall if f > 0.0 else 0.0
             self._track(f + tap, t)
             return f + tap, 0.0, 0.0
         if x <= 0.0:
@@ -362,6 +365,25 @@ class SnapLaw:
         if x < self._lead_in:
             self.f_lead_in_max = max(self.f_lead_in_max, f_total)
         return f + tap, fx, fy
+
+    def _light_wall(self, u: float, v: float) -> tuple[float, float]:
+        """The jam wall under a part on grasp pads, (force, its implicit damping).
+
+        The world takes the law's damping implicitly there (sim/pad.py), not its stiffness,
+        and the wall's 1e5 N/m on a 12 g lens is omega dt = 2.9 at the 1 ms step, past the
+        explicit limit of 2. With the one-sided clamp max(k u + c v, 0) the 400 N s/m damper
+        also switched on and off every step (on while the part moves in, off as soon as it
+        moves out), a period-2 oscillation that grew until the arm's torques saturated:
+        8 rim-jammed lens trials of `synth preset=paper` reached joint speeds of 88-122 rad/s
+        and 49 kN (docs/measurements/lens_blowup/trial.py). So, while the part is in the
+        wall: the spring at the step's end position, k (u + dt v_next) (backward Euler,
+        i.e. k dt more implicit damping), and no clamp, so the damper stays on; the price
+        is a brief pull of at most c |v| as the part separates (1.4 N at 7 mm/s, measured).
+        """
+        if u <= 0.0:
+            return 0.0, 0.0
+        c = self._c_wall + self._k_wall * PHYSICS_STEP_S
+        return self._k_wall * u + c * v, c
 
     def _latches_and_end(self, x: float, v: float, t: float) -> float:
         """Axial force of the latches and the end of travel at depth ``x`` (one point on
