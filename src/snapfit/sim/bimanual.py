@@ -30,11 +30,11 @@ from snapfit.sim import sensors
 from snapfit.sim.impedance import CartesianImpedance
 from snapfit.sim.latches import make_law, tilt_coupling
 from snapfit.sim.layout import Layout
-from snapfit.sim.pad import FAR_M, LawDamper, damper_xml, friction_xml, slide_xml
+from snapfit.sim.pad import FAR_M, PHYSICS_STEP_S, LawDamper, damper_xml, friction_xml, slide_xml
 from snapfit.sim.parts import PartSpec
 from snapfit.sim.robots import RobotSpec, arm_xml, load_robot
 
-TIMESTEP = 0.001  # 1 kHz physics (design)
+TIMESTEP = PHYSICS_STEP_S  # 1 kHz physics (design; one value for both worlds and the law)
 HOLD, INSERT = 0, 1  # arm indices: arm 1 of the paper holds, arm 2 inserts
 PREFIX = ("fr3/", "heal/")
 # Grasp / fixture welds: the parts weigh grams, so the weld must be stiff in acceleration

@@ -45,8 +45,8 @@ import numpy as np
 
 from snapfit.errors import SnapfitError
 
-# s: the physics step of both worlds (sim/world.py and sim/bimanual.py TIMESTEP, kept
-# equal by tests/sim/test_pad.py): what the law needs to take a wall's stiffness implicitly
+# s: the physics step of both worlds (sim/world.py and sim/bimanual.py take their
+# TIMESTEP from here) and of the law's implicit wall stiffness (parts.SnapLaw._light_wall)
 PHYSICS_STEP_S = 0.001
 # m: the friction tendon's far site, this deep along the insertion axis inside the mate;
 # a lateral offset e of the part tilts the tendon by e / FAR_M (0.5 mm: 0.5 mrad), so its

@@ -18,12 +18,12 @@ from functools import cache
 import mujoco
 import numpy as np
 
-from snapfit.sim.pad import LawDamper, damper_xml, friction_xml, slide_xml
+from snapfit.sim.pad import PHYSICS_STEP_S, LawDamper, damper_xml, friction_xml, slide_xml
 from snapfit.sim.part_catalog import load_part
 from snapfit.sim.parts import PartSpec
 from snapfit.sim.robots import RobotSpec, arm_xml, load_robot, sensor_count
 
-TIMESTEP = 0.001  # 1 kHz physics (design)
+TIMESTEP = PHYSICS_STEP_S  # 1 kHz physics (design; one value for both worlds and the law)
 PUSHER_KP = 3.0e4  # linear stage servo stiffness [N/m], assumed
 PUSHER_MASS = 0.3  # stage carriage [kg], assumed
 TOOL_DOWN = np.array([0.0, 1.0, 0.0, 0.0])  # quat: rotation pi about x -> tool z points down
