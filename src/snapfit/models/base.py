@@ -281,11 +281,9 @@ class TorchDetector(Detector):
             for i in range(0, len(order), cfg.batch_size):
                 idx = order[i : i + cfg.batch_size]
                 xb = torch.from_numpy(train.batch(idx))
-                loss = self._train_loss(xb, y_all[idx], cfg)
-                params.zero_grad()
-                loss.backward()
+                loss = self._train_step(xb, y_all[idx], cfg, params)
                 opt.step()
-                total += loss.item() * len(idx)
+                total += loss * len(idx)
             t_train = time.perf_counter() - t0
             p_val = self._proba_normed_set(val, cfg.eval_batch)
             tau, f1_val = sweep_threshold(val.labels, p_val)
@@ -325,6 +323,16 @@ class TorchDetector(Detector):
             self.module.load_state_dict(best[1])
         self.meta["best_epoch"] = best[2] + 1
         return history
+
+    def _train_step(
+        self, xb: torch.Tensor, yb: torch.Tensor, cfg: TrainConfig, params: FlatParams
+    ) -> float:
+        """One batch: its mean focal loss, with its gradient in ``params`` (zeroed first).
+        A model may compute the gradient without autograd."""
+        loss = self._train_loss(xb, yb, cfg)
+        params.zero_grad()
+        loss.backward()
+        return loss.item()
 
     def _train_loss(self, xb: torch.Tensor, yb: torch.Tensor, cfg: TrainConfig) -> torch.Tensor:
         """The mean focal loss of one training batch (a model may compute it faster)."""

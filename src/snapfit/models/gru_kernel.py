@@ -104,6 +104,10 @@ def library() -> ctypes.CDLL | None:
     f = ctypes.c_float
     lib.head_loss.restype = ctypes.c_int
     lib.head_loss.argtypes = [i, i, i, i, i, *[_P] * 7, f, _P, _P, f, f, *[_P] * 9]
+    lib.snapnet_step.restype = ctypes.c_int
+    lib.snapnet_step.argtypes = [
+        *[i] * 7, _P, L, L, *[_P] * 8, i, i, *[_P] * 6, f, _P, _P, f, f, *[_P] * 14
+    ]  # fmt: skip
     return lib
 
 

@@ -46,27 +46,22 @@ static float focal_grad(float z, float y, float alpha, float gamma, double *sum)
     return at * (w * (p - y) - t1);
 }
 
-int head_loss(int B, int J, int E, int A, int M, const float *e, const float *wa,
-              const float *ba, const float *u, const float *w1, const float *b1,
-              const float *w2, float b2, const float *keep, const float *y, float alpha,
-              float gamma, float *loss, float *de, float *dwa, float *dba, float *du,
-              float *dw1, float *db1, float *dw2, float *db2) {
+/* The windows b < B of a batch whose loss is the mean over NB windows: ADDS their
+ * focal losses to *sum and their gradients (of sum / NB) to the weight gradients;
+ * writes de. Called once per batch (head_loss) or once per chunk of it (snapnet_step),
+ * in window order either way, so both accumulate the same floats in the same order. */
+static int head_acc(int B, int NB, int J, int E, int A, int M, const float *e,
+                    const float *wa, const float *ba, const float *u, const float *w1,
+                    const float *b1, const float *w2, float b2, const float *keep,
+                    const float *y, float alpha, float gamma, double *sum, float *de,
+                    float *dwa, float *dba, float *du, float *dw1, float *db1, float *dw2,
+                    float *db2) {
     int att = wa != NULL;
     size_t n = (size_t)J * A + J + (size_t)E * 2 + M + J;
     float *buf = malloc(n * sizeof(float));
     if (!buf) return 1;
     float *act = buf, *wt = act + (size_t)J * A, *pool = wt + J, *dp = pool + E;
     float *hd = dp + E, *dwj = hd + M;
-    if (att) {
-        memset(dwa, 0, sizeof(float) * A * E);
-        memset(dba, 0, sizeof(float) * A);
-        memset(du, 0, sizeof(float) * A);
-    }
-    memset(dw1, 0, sizeof(float) * M * E);
-    memset(db1, 0, sizeof(float) * M);
-    memset(dw2, 0, sizeof(float) * M);
-    *db2 = 0.0f;
-    double sum = 0.0;
     for (int b = 0; b < B; b++) {
         const float *eb = e + (size_t)b * J * E;
         float *deb = de + (size_t)b * J * E;
@@ -98,7 +93,7 @@ int head_loss(int B, int J, int E, int A, int M, const float *e, const float *wa
             hd[m] = keep ? h * keep[(size_t)b * M + m] : h;
             zb += w2[m] * hd[m];
         }
-        float g = focal_grad(zb, y[b], alpha, gamma, &sum) / (float)B;
+        float g = focal_grad(zb, y[b], alpha, gamma, sum) / (float)NB;
         /* backward through the head */
         *db2 += g;
         memset(dp, 0, sizeof(float) * E);
@@ -133,7 +128,91 @@ int head_loss(int B, int J, int E, int A, int M, const float *e, const float *wa
             }
         }
     }
-    *loss = (float)(sum / B);
     free(buf);
     return 0;
+}
+
+int head_loss(int B, int J, int E, int A, int M, const float *e, const float *wa,
+              const float *ba, const float *u, const float *w1, const float *b1,
+              const float *w2, float b2, const float *keep, const float *y, float alpha,
+              float gamma, float *loss, float *de, float *dwa, float *dba, float *du,
+              float *dw1, float *db1, float *dw2, float *db2) {
+    if (wa) {
+        memset(dwa, 0, sizeof(float) * A * E);
+        memset(dba, 0, sizeof(float) * A);
+        memset(du, 0, sizeof(float) * A);
+    }
+    memset(dw1, 0, sizeof(float) * M * E);
+    memset(db1, 0, sizeof(float) * M);
+    memset(dw2, 0, sizeof(float) * M);
+    *db2 = 0.0f;
+    double sum = 0.0;
+    int rc = head_acc(B, B, J, E, A, M, e, wa, ba, u, w1, b1, w2, b2, keep, y, alpha, gamma,
+                      &sum, de, dwa, dba, du, dw1, db1, dw2, db2);
+    *loss = (float)(sum / B);
+    return rc;
+}
+
+/* gru_kernel.c's entry points (the same library) */
+int gru_forward(int N, int T, int H, int F, int K, const float *x, long sxn, long sxt,
+                long sxf, const float *cwT, const float *cb, const float *wihT,
+                const float *bih, const float *whT, const float *bhh, float *hs,
+                float *hlast, float *rz, float *nn, float *ghn);
+int gru_backward(int N, int T, int H, int F, int K, const float *dhs, const float *dhlast,
+                 const float *whh, const float *wih, const float *hs, const float *rz,
+                 const float *nn, const float *ghn, const float *x, long sxn, long sxt,
+                 long sxf, const float *cwT, const float *cb, float *dwihT, float *dwhhT,
+                 float *dbih, float *dbhh, float *dcwT, float *dcb, float *dx, long sdn,
+                 long sdt, long sdf);
+
+/* SnapNet's whole training step on one batch: per-joint conv + ReLU + GRU encoder, pool,
+ * head, mean focal loss and every gradient, run CW windows at a time (forward, head,
+ * backward of a chunk before the next). Why: what the encoder's backward needs (every
+ * state and gate of every step, 5H floats per sequence-step) is ~14 MB for a 64-window
+ * batch, beyond the core's L2; a chunk's stays in it (CW = 4: 0.9 MB at T = 48, H = 32).
+ * The result is the same floats as encoder, head_loss and encoder backward over the whole
+ * batch: sequences are grouped by GROUP (4) in gru_kernel.c, a chunk of CW windows holds
+ * CW J sequences, and with CW a multiple of 4 every group and every accumulation is the
+ * one the whole batch would have.
+ *
+ * x: raw samples, sequence n = b J + j (window b, joint j) at x[n sxn + t sxt]; cwT [K, F],
+ * wihT [F, 3H], whT [H, 3H] transposed for forward, whh [3H, H] and wih [3H, F] as they
+ * are for backward; T the GRU's steps. The pool and head as head_loss. ADDS to every
+ * gradient (the caller zeroes them); writes the mean loss. 0, 1 (memory) or 2 (sizes). */
+int snapnet_step(int B, int J, int T, int H, int F, int K, int CW, const float *x, long sxn,
+                 long sxt, const float *cwT, const float *cb, const float *wihT,
+                 const float *bih, const float *whT, const float *bhh, const float *whh,
+                 const float *wih, int A, int M, const float *wa, const float *ba,
+                 const float *u, const float *w1, const float *b1, const float *w2, float b2,
+                 const float *keep, const float *y, float alpha, float gamma, float *loss,
+                 float *dcwT, float *dcb, float *dwihT, float *dbih, float *dwhhT,
+                 float *dbhh, float *dwa, float *dba, float *du, float *dw1, float *db1,
+                 float *dw2, float *db2) {
+    if (CW < 1) return 2;
+    const size_t seqs = (size_t)CW * J, st = seqs * T;
+    float *hs = malloc(sizeof(float) * st * H), *rz = malloc(sizeof(float) * st * 2 * H);
+    float *nn = malloc(sizeof(float) * st * H), *ghn = malloc(sizeof(float) * st * H);
+    float *e = malloc(sizeof(float) * seqs * H), *de = malloc(sizeof(float) * seqs * H);
+    int rc = 0;
+    double sum = 0.0;
+    if (!hs || !rz || !nn || !ghn || !e || !de) { rc = 1; goto done; }
+    for (int b0 = 0; b0 < B && rc == 0; b0 += CW) {
+        const int nb = B - b0 < CW ? B - b0 : CW, N = nb * J;
+        const float *xc = x + (size_t)b0 * J * sxn;
+        rc = gru_forward(N, T, H, F, K, xc, sxn, sxt, 0, cwT, cb, wihT, bih, whT, bhh, hs,
+                         NULL, rz, nn, ghn);
+        if (rc) break;
+        for (int n = 0; n < N; n++)  /* the final states: the joint embeddings [nb, J, H] */
+            memcpy(e + (size_t)n * H, hs + ((size_t)n * T + T - 1) * H, sizeof(float) * H);
+        rc = head_acc(nb, B, J, H, A, M, e, wa, ba, u, w1, b1, w2, b2,
+                      keep ? keep + (size_t)b0 * M : NULL, y + b0, alpha, gamma, &sum, de,
+                      dwa, dba, du, dw1, db1, dw2, db2);
+        if (rc) break;
+        rc = gru_backward(N, T, H, F, K, NULL, de, whh, wih, hs, rz, nn, ghn, xc, sxn, sxt, 0,
+                          cwT, cb, dwihT, dwhhT, dbih, dbhh, dcwT, dcb, NULL, 0, 0, 0);
+    }
+    *loss = (float)(sum / B);
+done:
+    free(hs); free(rz); free(nn); free(ghn); free(e); free(de);
+    return rc;
 }

@@ -30,6 +30,7 @@ from snapfit.errors import SnapfitError
 from snapfit.models import snapnet_head
 from snapfit.models.base import Streamer, TorchDetector
 from snapfit.models.config import SnapNetParams, TrainConfig, hparam_defaults
+from snapfit.models.flatparams import FlatParams
 from snapfit.models.focal import focal_loss
 from snapfit.models.gru_kernel import conv_gru_sequence, gru_sequence
 
@@ -100,6 +101,14 @@ class SnapNet(TorchDetector):
 
     def streamer(self) -> Streamer:
         return SnapNetStreamer(self)
+
+    def _train_step(
+        self, xb: torch.Tensor, yb: torch.Tensor, cfg: TrainConfig, params: FlatParams
+    ) -> float:
+        if not snapnet_head.step_ok(self.module, xb):
+            return super()._train_step(xb, yb, cfg, params)
+        params.zero_grad()  # the whole step in C, a few windows at a time, no autograd
+        return snapnet_head.step_grads(self.module, xb, yb, cfg.focal_alpha, cfg.focal_gamma)
 
     def _train_loss(self, xb: torch.Tensor, yb: torch.Tensor, cfg: TrainConfig) -> torch.Tensor:
         m = self.module
