@@ -16,7 +16,8 @@ loss, encoder backward) in one call of ``snapnet_step``, a few windows at a time
 what the encoder's backward needs stays in L2, its gradients added straight into the
 parameters' ``.grad`` (no autograd graph). Its floats are those of the encoder kernel +
 ``head_focal_loss`` + autograd's backward, bit for bit (the same test file shows it);
-measured in one process (``benchmarks/speed_models.py``): ~18 % more training windows/s.
+in one process, epochs alternating with that path: ~18 % more training windows/s
+(README, "Measured performance").
 """
 
 from __future__ import annotations
@@ -160,8 +161,7 @@ def step_grads(
         *(_ptr(w) for w in hw), float(b2.detach()), _ptr(keep), _ptr(yc),
         float(alpha), float(gamma), _ptr(loss), *(_ptr(g) for g in grads),
     )  # fmt: skip
-    if rc != 0:
-        raise MemoryError("SnapNet step kernel: out of memory")
+    gru_kernel._check(rc, "training step")
     _grad(conv.weight).add_(tg[0].t().unsqueeze(1))
     _grad(w_ih).add_(tg[1].t())
     _grad(w_hh).add_(tg[2].t())
