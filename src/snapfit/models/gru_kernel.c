@@ -20,6 +20,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "gru_kernel.h"
+
 #define BLK 16 /* one 512-bit register of floats: the accumulators live in registers */
 
 /* exp(x) for float32, Cephes' expf (range reduction by ln 2, degree-6 polynomial,

@@ -41,6 +41,8 @@ from torch import nn
 SOURCE = Path(__file__).with_name("gru_kernel.c")
 #: built into the same library: SnapNet's pool + head + focal loss (models/snapnet_head.py)
 HEAD_SOURCE = Path(__file__).with_name("head_kernel.c")
+#: the entry points both C files declare from (part of the build's hash)
+HEADER = Path(__file__).with_name("gru_kernel.h")
 # Not -ffast-math: gcc 12 then links crtfastmath.o into the library, whose load switches
 # subnormals off (FTZ/DAZ) for the whole process, numpy included. The flags below are
 # -ffast-math's parts that the gate loops need to vectorise (reciprocal and reassociated
@@ -71,7 +73,7 @@ def library() -> ctypes.CDLL | None:
         return None
     from snapfit.dataset.layout import cache_root
 
-    src = SOURCE.read_bytes() + HEAD_SOURCE.read_bytes()
+    src = SOURCE.read_bytes() + HEAD_SOURCE.read_bytes() + HEADER.read_bytes()
     tag = hashlib.sha256(src + " ".join([cc, *FLAGS]).encode()).hexdigest()[:16]
     out = cache_root() / "kernels" / f"gru-{tag}.so"
     if not out.exists():

@@ -19,6 +19,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "gru_kernel.h"
+
 static inline float dot(const float *a, const float *b, int n) {
     float s = 0.0f;
 #pragma omp simd reduction(+ : s)
@@ -152,18 +154,6 @@ int head_loss(int B, int J, int E, int A, int M, const float *e, const float *wa
     *loss = (float)(sum / B);
     return rc;
 }
-
-/* gru_kernel.c's entry points (the same library) */
-int gru_forward(int N, int T, int H, int F, int K, const float *x, long sxn, long sxt,
-                long sxf, const float *cwT, const float *cb, const float *wihT,
-                const float *bih, const float *whT, const float *bhh, float *hs,
-                float *hlast, float *rz, float *nn, float *ghn);
-int gru_backward(int N, int T, int H, int F, int K, const float *dhs, const float *dhlast,
-                 const float *whh, const float *wih, const float *hs, const float *rz,
-                 const float *nn, const float *ghn, const float *x, long sxn, long sxt,
-                 long sxf, const float *cwT, const float *cb, float *dwihT, float *dwhhT,
-                 float *dbih, float *dbhh, float *dcwT, float *dcb, float *dx, long sdn,
-                 long sdt, long sdf);
 
 /* SnapNet's whole training step on one batch: per-joint conv + ReLU + GRU encoder, pool,
  * head, mean focal loss and every gradient, run CW windows at a time (forward, head,
