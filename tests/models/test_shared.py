@@ -78,6 +78,32 @@ def test_streaming_equals_batch(fitted: M.Detector, window_sets: dict) -> None:
     assert np.isnan(sd.step(x[0]).p)
 
 
+def test_window_probabilities_read_off_the_streams(
+    fitted: M.Detector, window_sets: dict, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The window metrics read each window's p from its trial's stream: the same value as
+    scoring the window alone, each trial streamed once while the parameters stand."""
+    import snapfit.models.streaming as S
+
+    test = window_sets["test"]
+    fitted.trial_scores.clear()
+    calls: list[int] = []
+    real = S.stream_probabilities
+    monkeypatch.setattr(S, "stream_probabilities", lambda d, x: calls.append(len(x)) or real(d, x))
+    p = S.window_probabilities(fitted, test)
+    np.testing.assert_allclose(p, fitted.predict_set(test), rtol=0, atol=2e-6)
+    tids = sorted(set(test.trial_ids.tolist()))
+    assert calls == [test.trial_rows[t][1] for t in tids]
+    for tid in tids:  # the event metrics' streams are the same arrays: nothing re-scored
+        S.trial_probabilities(fitted, test, tid)
+    S.window_probabilities(fitted, test)
+    assert len(calls) == len(tids)
+    # the same windows over other rows (normalised, say) are other streams
+    other = test.with_data(test.data.copy())
+    S.window_probabilities(fitted, other)
+    assert len(calls) == 2 * len(tids)
+
+
 def test_bad_shapes_get_a_clear_error(fitted: M.Detector) -> None:
     C = len(fitted.channels)
     for bad in (np.zeros((3, T + 1, C)), np.zeros((3, T, C + 1)), np.zeros((T, C))):

@@ -41,3 +41,25 @@ def test_patience_counts_epochs_without_a_better_selected_score(
 def test_an_unknown_select_is_refused() -> None:
     with pytest.raises(SnapfitError, match="train.select must be f1 or auprc"):
         TrainConfig(select="loss")
+
+
+def test_eval_every_validates_every_kth_epoch_and_the_last(
+    fixture_ds: Path, tmp_path: Path
+) -> None:
+    """``train.eval_every=2``: epochs 2, 4 and the last (5) are validated, the others
+    carry empty validation keys (so a csv log keeps its columns); the kept epoch is the
+    best of the validated ones."""
+    cfg = tiny_run_cfg(fixture_ds, epochs=5, patience=10, eval_every=2, logger="csv")
+    result = run(cfg, tmp_path / "r")
+    history = result["history"]
+    assert [r["epoch"] for r in history] == [1, 2, 3, 4, 5]
+    assert [r["val_f1"] is not None for r in history] == [False, True, False, True, True]
+    validated = [r for r in history if r["val_f1"] is not None]
+    assert result["timing"]["best_epoch"] == _kept(validated, "val_f1")
+    header = (tmp_path / "r" / "logs" / "metrics.csv").read_text().splitlines()[0]
+    assert "val_f1" in header.split(",")
+
+
+def test_eval_every_zero_is_refused() -> None:
+    with pytest.raises(SnapfitError, match="eval_every"):
+        TrainConfig(eval_every=0)

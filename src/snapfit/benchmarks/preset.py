@@ -37,7 +37,13 @@ from snapfit.errors import SnapfitError
 _NOT_PASSED = {"table", "out", "tables", "dataset", "robots"}
 # Cells a table takes over from earlier ones (``bench.reuse``): it starts once those have
 # finished, or it would train them again. Only an efficiency rule: results are the same.
-REUSES_FROM = {"ablation": ("methods",), "streaming_gap": ("methods", "sensor_modalities")}
+# Table III's floor and MiniRocket rows on joint velocity are Table IV's (302 of the 4571
+# CPU s of the 3-seed paper bench at c5c5c39 went to computing them twice).
+REUSES_FROM = {
+    "ablation": ("methods",),
+    "sensor_modalities": ("methods",),
+    "streaming_gap": ("methods", "sensor_modalities"),
+}
 _HYDRA_NOT_PASSED = {"hydra.mode", "hydra.sweep.dir", "hydra.run.dir"}
 
 

@@ -39,6 +39,7 @@ train:
   patience: ${bench.patience}
   threads: ${bench.threads_per_job}
   max_windows: ${bench.max_windows}
+  eval_every: ${bench.eval_every}
   progress: false   # two jobs' progress bars would interleave
   curve: false      # test F1 after every epoch: the learning-curve table only
 event: {}

@@ -66,6 +66,9 @@ class Detector(ABC):
         self.normalizer: Normalizer | None = None
         self.threshold: float = 0.5
         self.meta: dict[str, Any] = {}  # free-form provenance saved with the checkpoint
+        # each trial's streamed probabilities (models/streaming.py: trial_probabilities),
+        # for as long as the parameters stay as they are: fitting clears it
+        self.trial_scores: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(channels={len(self.channels)}, T={self.window})"
@@ -97,8 +100,11 @@ class Detector(ABC):
         Returns the per-epoch history (val F1 and, when ``test`` is given and
         ``cfg.curve`` is on, test F1). ``log`` gets each epoch's record as it ends
         (models without epochs: their one record, once complete)."""
+        from snapfit.models.streaming import window_probabilities
+
         cfg = cfg or TrainConfig()
         self._log, self._logged = log, 0
+        self.trial_scores.clear()
         if cfg.resample and not self.resamples:  # no epochs to draw afresh for: once
             train = train.subset(train.thinned(cfg.max_windows, cfg.seed))
         if len(train) == 0 or train.positives == 0:
@@ -108,15 +114,16 @@ class Detector(ABC):
         norm = self.normalizer
         z = [None if s is None else s.with_data(norm(s.data)) for s in (train, val, test)]
         history = self._fit_normed(z[0], z[1], cfg, z[2])
-        p_val = self._proba_normed_set(z[1], cfg.eval_batch)
-        self.threshold, f1_val = sweep_threshold(z[1].labels, p_val)
+        # from the validation trials' streams, which the operating point reads again
+        p_val = window_probabilities(self, val)
+        self.threshold, f1_val = sweep_threshold(val.labels, p_val)
         if history and "val_f1" not in history[-1]:  # models without epochs (svm)
             history[-1]["val_f1"] = f1_val
-            if z[2] is not None:
+            if test is not None:
                 from snapfit.models.metrics import window_metrics
 
-                p_test = self._proba_normed_set(z[2], cfg.eval_batch)
-                history[-1]["test_f1"] = window_metrics(z[2].labels, p_test, self.threshold)["f1"]
+                p_test = window_probabilities(self, test)
+                history[-1]["test_f1"] = window_metrics(test.labels, p_test, self.threshold)["f1"]
         for rec in history[self._logged :]:  # what the model did not log per epoch
             self._log_epoch(rec)
         self._log = None
@@ -285,6 +292,13 @@ class TorchDetector(Detector):
                 opt.step()
                 total += loss * len(idx)
             t_train = time.perf_counter() - t0
+            if (epoch + 1) % cfg.eval_every and epoch + 1 < cfg.epochs:
+                rec = {"epoch": epoch + 1, "train_loss": total / len(order), "train_s": t_train}
+                # the same keys as a validated epoch's: a csv log takes them from the first
+                rec.update(dict.fromkeys(_validation_keys(cfg, test is not None), None))
+                history.append(rec)
+                self._log_epoch(rec)
+                continue
             p_val = self._proba_normed_set(val, cfg.eval_batch)
             tau, f1_val = sweep_threshold(val.labels, p_val)
             val_loss = focal_loss_np(p_val, val.labels, cfg.focal_alpha, cfg.focal_gamma)
@@ -359,6 +373,13 @@ class TorchDetector(Detector):
         except (OSError, RuntimeError, KeyError, EOFError, pickle.UnpicklingError) as e:
             raise SnapfitError(f"cannot load weights ({str(e).splitlines()[0]})", d) from None
         self.module.eval()
+
+
+def _validation_keys(cfg: TrainConfig, test: bool) -> tuple[str, ...]:
+    """The keys a validated epoch's record adds to its training figures."""
+    auprc = ("val_auprc",) if cfg.select == "auprc" else ()
+    curve = ("test_f1",) if test and cfg.curve else ()
+    return ("val_loss", "val_f1", "threshold", *auprc, *curve)
 
 
 def _auprc(y: np.ndarray, p: np.ndarray) -> float:

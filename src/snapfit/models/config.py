@@ -49,6 +49,11 @@ class TrainConfig:
     # test F1 after every epoch (the learning-curve table): a test pass per epoch, which
     # on the paper preset cost as much as the epoch's training; off, test is scored once
     curve: bool = False
+    # validate every k-th epoch (and the last): the kept state and early stopping see only
+    # those epochs (patience still counts epochs). A validation pass scores every window
+    # of the validation trials, ~2x an epoch's training windows: on the paper preset it was
+    # ~40 % of a 1D-CNN job's CPU (cProfile, Table III cell). 1: every epoch
+    eval_every: int = 1
     # per-epoch run log under out/logs/ (models/runlog.py): null | csv | tensorboard
     logger: str | None = None
     # the validation score that keeps the best epoch and drives early stopping: f1 (the
@@ -67,6 +72,7 @@ class TrainConfig:
             raise SnapfitError(f"train.select must be f1 or auprc, got {self.select!r}")
         _at_least("train", 1, epochs=self.epochs, batch_size=self.batch_size)
         _at_least("train", 1, threads=self.threads, eval_batch=self.eval_batch)
+        _at_least("train", 1, eval_every=self.eval_every)
         _at_least("train", 1, max_windows=self.max_windows)
         _at_least("train", 0, patience=self.patience, focal_gamma=self.focal_gamma)
         if not self.lr > 0:

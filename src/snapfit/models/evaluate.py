@@ -22,7 +22,11 @@ from snapfit.models.clickcount import (
 from snapfit.models.config import ClickCountCfg, EventCfg
 from snapfit.models.latchcount import LatchTrial, expected_latches, latch_events, latch_metrics
 from snapfit.models.metrics import TrialEvents, detect_events, event_metrics, window_metrics
-from snapfit.models.streaming import stream_probabilities  # noqa: F401  (re-exported)
+from snapfit.models.streaming import (  # noqa: F401  (stream_probabilities: re-exported)
+    stream_probabilities,
+    trial_probabilities,
+    window_probabilities,
+)
 from snapfit.structured import from_node
 
 
@@ -32,13 +36,12 @@ def evaluate(
     event_cfg: Any,
     rate_hz: float,
     audio: AudioTrials | None = None,
-    streams: dict[int, Any] | None = None,
 ) -> dict[str, Any]:
-    """Window metrics on the protocol's windows, event metrics by streaming each trial;
-    with ``audio`` (a dataset's waveforms) also the acoustic latch counter. ``streams``,
-    if given, receives each trial's streamed probabilities (for ``heard_counts``)."""
+    """Window metrics on the protocol's windows, event metrics by streaming each trial
+    (once: the window metrics read the same streams); with ``audio`` (a dataset's
+    waveforms) also the acoustic latch counter."""
     t0 = time.perf_counter()
-    p = det.predict_set(test)
+    p = window_probabilities(det, test)
     window = window_metrics(test.labels, p, det.threshold)
     t1 = time.perf_counter()
     ev = from_node(EventCfg, event_cfg, "event")
@@ -57,9 +60,7 @@ def evaluate(
     meta = test.trials.set_index("trial_id", drop=False)
     for tid in sorted(test.trial_rows):
         x = test.trial(tid)
-        ps = stream_probabilities(det, x)
-        if streams is not None:
-            streams[int(tid)] = ps
+        ps = trial_probabilities(det, test, tid)
         row = meta.loc[tid]
         onsets = [float(s) for s in onset_rows(row["snap_times"], rate_hz) / rate_hz]
         latch_rows = latch_events(ps, det.threshold)
@@ -120,12 +121,11 @@ def heard_counts(
     ws: WindowSet,
     audio: AudioTrials | None,
     rate_hz: float,
-    streams: dict[int, Any] | None = None,
 ) -> dict[int, int]:
     """Per multi-latch trial of ``ws`` (``verify`` scores no other): the latch events the
     counter hears (the acoustic counter in the detector's snap windows where the dataset
-    has waveforms, else the hysteresis events of the probability). ``streams``:
-    probabilities already streamed (``evaluate``'s), not streamed again."""
+    has waveforms, else the hysteresis events of the probability); trials ``evaluate``
+    streamed are not streamed again."""
     out = {}
     meta = ws.trials.set_index("trial_id")
     parts = meta["part"]
@@ -135,8 +135,7 @@ def heard_counts(
         # drops) was a third of the Table III jobs' time (MiniRocket streams slowly)
         if extras is None or expected_latches(extras.loc[tid]) < 2:
             continue
-        got = None if streams is None else streams.get(int(tid))
-        ps = stream_probabilities(det, ws.trial(tid)) if got is None else got
+        ps = trial_probabilities(det, ws, tid)
         if audio is not None and audio.available:
             part = str(parts.loc[tid])
             gate = gate_intervals(ps, det.threshold, det.window, rate_hz)

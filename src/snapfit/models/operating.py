@@ -1,7 +1,7 @@
 """The operating point: an event-level latency vs false-alarm curve and the threshold a
 stated rule picks from it (issue 19).
 
-For each threshold on a grid, every trial is streamed once (``stream_probabilities``),
+For each threshold on a grid, every trial is streamed once (``trial_probabilities``),
 events fire by the StreamingDetector's rule (``detect_events``) and are scored per latch
 (``event_metrics``): recall, false alarms per minute, latency p50/p95 from the label onset.
 
@@ -29,7 +29,7 @@ import numpy as np
 from snapfit.loaders.windows import WindowSet, onset_rows
 from snapfit.models.base import Detector
 from snapfit.models.metrics import TrialEvents, detect_events, event_metrics
-from snapfit.models.streaming import stream_probabilities
+from snapfit.models.streaming import trial_probabilities
 
 GRID = tuple(round(float(t), 3) for t in np.r_[np.arange(0.05, 0.951, 0.05), 0.97, 0.99])
 COLUMNS = ("threshold", "onsets", "recall", "fa_per_min", "latency_p50_ms", "latency_p95_ms")
@@ -39,12 +39,10 @@ def _streams(det: Detector, ws: WindowSet, rate_hz: float) -> list[tuple[Any, ..
     meta = ws.trials.set_index("trial_id", drop=False)
     out = []
     for tid in sorted(ws.trial_rows):
-        x = ws.trial(tid)
+        p = trial_probabilities(det, ws, tid)
         row = meta.loc[tid]
         onsets = [float(s) for s in onset_rows(row["snap_times"], rate_hz) / rate_hz]
-        out.append(
-            (int(tid), str(row["part"]), onsets, len(x) / rate_hz, stream_probabilities(det, x))
-        )
+        out.append((int(tid), str(row["part"]), onsets, len(p) / rate_hz, p))
     return out
 
 

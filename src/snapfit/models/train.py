@@ -119,13 +119,12 @@ def run(cfg: Any, out_dir: Path) -> dict[str, Any]:
         prep["dataset"], from_node(ClickCountCfg, _node(cfg, "latch_counter"), "latch_counter")
     )
     rate = prep["dataset"].sample_rate_hz
-    streams: dict[int, Any] = {}  # the test trials' probabilities, streamed once
-    result = evaluate(det, sets["test"], _node(cfg, "event"), rate, counter, streams)
+    result = evaluate(det, sets["test"], _node(cfg, "event"), rate, counter)
     if _multi_latch(sets["test"]):  # assembly verification from the post-insertion state
         result["latches"]["verify"] = verify(
             prep["dataset"],
             heard_counts(det, sets["train"], counter, rate),
-            heard_counts(det, sets["test"], counter, rate, streams),
+            heard_counts(det, sets["test"], counter, rate),
         )
     epochs = [h for h in history if "train_s" in h]
     result["history"] = history

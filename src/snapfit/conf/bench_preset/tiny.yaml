@@ -6,6 +6,7 @@ epochs: 1           # max epochs per job (early stopping on validation F1)
 patience: 1
 curve_epochs: 2     # learning-curve epochs per fold (no early stopping)
 max_windows: 600      # cap on training windows per job (positives kept, negatives thinned)
+eval_every: 1        # validate every epoch
 reuse: null          # dir of finished cells to reuse across tables (bench preset sets it)
 heal:                # Heal-like trials for the cross-robot table (synthetic dataset only)
   n_trials: 10       # paper's Heal table: 15 trials for each of its 5 parts

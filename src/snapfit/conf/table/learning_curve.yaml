@@ -12,6 +12,7 @@ train:
   curve: true   # test F1 after every epoch
   epochs: ${bench.curve_epochs}
   patience: ${bench.curve_epochs}
+  eval_every: 1   # a point on the curve every epoch
 hydra:
   sweeper:
     params:
