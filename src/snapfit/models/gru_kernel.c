@@ -22,7 +22,17 @@
 
 #include "gru_kernel.h"
 
-#define BLK 16 /* one 512-bit register of floats: the accumulators live in registers */
+/* Floats per vector register and the accumulators the register tiles below may hold:
+ * 16 and 24 of the 32 registers with AVX-512; 8 and 12 of the 16 with AVX2 (AMD Zen 3
+ * here: the AVX-512 tiling, 48 ymm accumulators, spilled on every FMA and ran 4x slower
+ * than nn.GRU). The accumulators live in registers. */
+#if defined(__AVX512F__)
+#define BLK 16
+#define NREG 24
+#else
+#define BLK 8
+#define NREG 12
+#endif
 
 /* exp(x) for float32, Cephes' expf (range reduction by ln 2, degree-6 polynomial,
  * relative error ~1e-7, i.e. float rounding). Inline so the gate loops vectorise;
@@ -47,11 +57,10 @@ static inline float exp_(float x) {
 static inline float sigm(float x) { return 1.0f / (1.0f + exp_(-x)); }
 static inline float tanh_(float x) { return 2.0f / (1.0f + exp_(-2.0f * x)) - 1.0f; }
 
-/* GCC/Clang vector extension: 16 floats, unaligned loads; lowered to whatever the
- * target has (one zmm register with AVX-512, two ymm with AVX2). */
-typedef float v16 __attribute__((vector_size(64), aligned(4)));
-#define LD(p) (*(const v16 *)(p))
-#define MAXB 12 /* accumulator registers: G / BLK for H <= 64 */
+/* GCC/Clang vector extension: BLK floats (one register), unaligned loads. */
+typedef float vf __attribute__((vector_size(4 * BLK), aligned(4)));
+#define LD(p) (*(const vf *)(p))
+#define MAXB 12 /* the widest register-tiled output, in blocks (G = 3H = 12 BLK) */
 
 /* out[0:G] = b + sum_k wT[k, :] v[k], where wT [K, G] (row k holds column k of W). The
  * G/BLK accumulators stay in registers across k when K and G are constants (the
@@ -61,9 +70,9 @@ static inline __attribute__((always_inline)) void matvec_T(
     const float *restrict v, float *restrict out) {
     if (G / BLK > MAXB) { /* wide layers: one block at a time */
         for (int jb = 0; jb < G; jb += BLK) {
-            v16 acc = LD(b + jb);
+            vf acc = LD(b + jb);
             for (int k = 0; k < K; k++) acc += LD(wT + (size_t)k * G + jb) * v[k];
-            *(v16 *)(out + jb) = acc;
+            *(vf *)(out + jb) = acc;
         }
         return;
     }
@@ -71,11 +80,11 @@ static inline __attribute__((always_inline)) void matvec_T(
      * cycles latency), or a narrow output (backward: 2 blocks over K = 96) would wait
      * on its own accumulators */
     enum { U = 4 };
-    v16 acc[U][MAXB];
+    vf acc[U][MAXB];
     const int nb = G / BLK;
     const int u = nb >= 8 ? 1 : (nb >= 4 ? 2 : U);
     for (int p = 0; p < u; p++)
-        for (int q = 0; q < nb; q++) acc[p][q] = p ? (v16){0} : LD(b + q * BLK);
+        for (int q = 0; q < nb; q++) acc[p][q] = p ? (vf){0} : LD(b + q * BLK);
     int k = 0;
     for (; k + u <= K; k += u)
         for (int p = 0; p < u; p++) {
@@ -86,31 +95,31 @@ static inline __attribute__((always_inline)) void matvec_T(
     for (; k < K; k++)
         for (int q = 0; q < nb; q++) acc[0][q] += LD(wT + (size_t)k * G + q * BLK) * v[k];
     for (int q = 0; q < nb; q++) {
-        v16 a = acc[0][q];
+        vf a = acc[0][q];
         for (int p = 1; p < u; p++) a += acc[p][q];
-        *(v16 *)(out + q * BLK) = a;
+        *(vf *)(out + q * BLK) = a;
     }
 }
 
 /* The same for S sequences at once: out[s*os + 0:G] = b[s*bs + 0:G] + sum_k wT[k, :]
  * v[s*vs + k]. Each weight row is loaded once for all S (S x G/BLK accumulators, up to
- * 24 of the 32 vector registers): the step becomes FMA-bound instead of load-bound,
+ * NREG accumulators): the step becomes FMA-bound instead of load-bound,
  * and S independent recurrences hide each other's latency. */
 static inline __attribute__((always_inline)) void matvec_S(
     int S, int K, int G, const float *restrict wT, const float *restrict b, long bs,
     const float *restrict v, long vs, float *restrict out, long os) {
     const int nb = G / BLK;
     enum { U = 4, SM = 4 };
-    if (nb > MAXB || S > SM || S * nb > 24) {
+    if (nb > MAXB || S > SM || S * nb > NREG) {
         for (int s = 0; s < S; s++) matvec_T(K, G, wT, b + s * bs, v + s * vs, out + s * os);
         return;
     }
-    v16 acc[U][SM][MAXB];
-    int u = 24 / (S * nb);
+    vf acc[U][SM][MAXB];
+    int u = NREG / (S * nb);
     u = u > U ? U : u;
     for (int p = 0; p < u; p++)
         for (int s = 0; s < S; s++)
-            for (int q = 0; q < nb; q++) acc[p][s][q] = p ? (v16){0} : LD(b + s * bs + q * BLK);
+            for (int q = 0; q < nb; q++) acc[p][s][q] = p ? (vf){0} : LD(b + s * bs + q * BLK);
     int k = 0;
     for (; k + u <= K; k += u)
         for (int p = 0; p < u; p++) {
@@ -126,15 +135,15 @@ static inline __attribute__((always_inline)) void matvec_S(
                 acc[0][s][q] += LD(wT + (size_t)k * G + q * BLK) * v[s * vs + k];
     for (int s = 0; s < S; s++)
         for (int q = 0; q < nb; q++) {
-            v16 t = acc[0][s][q];
+            vf t = acc[0][s][q];
             for (int p = 1; p < u; p++) t += acc[p][s][q];
-            *(v16 *)(out + s * os + q * BLK) = t;
+            *(vf *)(out + s * os + q * BLK) = t;
         }
 }
 
 /* out[p, :] += sum_t A[t, p] B[t, :] for p < P: A [T, P] and B [T, G] row-major. The
  * weight gradients of one sequence (P = F or H inputs, G = 3H gates): a tile of PT
- * rows of out (PT x G/BLK accumulators, at most 24 of the 32 vector registers) stays
+ * rows of out (PT x G/BLK accumulators, at most NREG) stays
  * in registers over all T steps, each B row loaded once per tile. */
 static inline __attribute__((always_inline)) void outer_acc(
     int T, int P, int G, const float *restrict A, const float *restrict B,
@@ -147,10 +156,10 @@ static inline __attribute__((always_inline)) void outer_acc(
         return;
     }
     enum { PT = 4 };
-    const int pt = nb <= 6 ? 4 : (nb <= 12 ? 2 : 1);
+    const int pt = NREG / nb > PT ? PT : (NREG / nb < 1 ? 1 : NREG / nb);
     int p = 0;
     for (; p + pt <= P; p += pt) {
-        v16 acc[PT][MAXB];
+        vf acc[PT][MAXB];
         for (int i = 0; i < pt; i++)
             for (int q = 0; q < nb; q++) acc[i][q] = LD(out + (size_t)(p + i) * G + q * BLK);
         for (int t = 0; t < T; t++) {
@@ -162,7 +171,7 @@ static inline __attribute__((always_inline)) void outer_acc(
             }
         }
         for (int i = 0; i < pt; i++)
-            for (int q = 0; q < nb; q++) *(v16 *)(out + (size_t)(p + i) * G + q * BLK) = acc[i][q];
+            for (int q = 0; q < nb; q++) *(vf *)(out + (size_t)(p + i) * G + q * BLK) = acc[i][q];
     }
     for (; p < P; p++)
         for (int t = 0; t < T; t++)

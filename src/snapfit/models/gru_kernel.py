@@ -28,6 +28,7 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import os
+import platform
 import shutil
 import subprocess
 import tempfile
@@ -63,6 +64,16 @@ def _compiler() -> str | None:
     return None
 
 
+def _cpu_flags() -> str:
+    """This CPU's model and instruction-set flags (Linux), else its platform name."""
+    try:
+        info = Path("/proc/cpuinfo").read_text().splitlines()
+    except OSError:
+        return platform.processor() or platform.machine()
+    keep = [line for line in info if line.startswith(("model name", "flags"))]
+    return " ".join(dict.fromkeys(keep))  # one per distinct line (every core repeats them)
+
+
 @lru_cache(maxsize=1)
 def library() -> ctypes.CDLL | None:
     """The compiled kernel, or None where it cannot be built (then nn.GRU runs)."""
@@ -74,7 +85,9 @@ def library() -> ctypes.CDLL | None:
     from snapfit.dataset.layout import cache_root
 
     src = SOURCE.read_bytes() + HEAD_SOURCE.read_bytes() + HEADER.read_bytes()
-    tag = hashlib.sha256(src + " ".join([cc, *FLAGS]).encode()).hexdigest()[:16]
+    # -march=native: a library built on one CPU must not be loaded on another
+    build = " ".join([cc, *FLAGS, _cpu_flags()])
+    tag = hashlib.sha256(src + build.encode()).hexdigest()[:16]
     out = cache_root() / "kernels" / f"gru-{tag}.so"
     if not out.exists():
         out.parent.mkdir(parents=True, exist_ok=True)
@@ -121,7 +134,7 @@ def _check(rc: int, what: str) -> None:
     if rc == 1:
         raise MemoryError(f"fused GRU {what}: out of memory")
     if rc != 0:
-        raise RuntimeError(f"fused GRU {what}: hidden size is not a multiple of 16")
+        raise RuntimeError(f"fused GRU {what}: hidden size is not a multiple of its block")
 
 
 def _run_forward(ctx, x, conv, w_ih, b_ih, w_hh, b_hh, last_only, T):  # noqa: ANN001, ANN202
