@@ -62,20 +62,13 @@ typedef float vf __attribute__((vector_size(4 * BLK), aligned(4)));
 #define LD(p) (*(const vf *)(p))
 #define MAXB 12 /* the widest register-tiled output, in blocks (G = 3H = 12 BLK) */
 
-/* out[0:G] = b + sum_k wT[k, :] v[k], where wT [K, G] (row k holds column k of W). The
- * G/BLK accumulators stay in registers across k when K and G are constants (the
- * callers below are instantiated for the common H). */
-static inline __attribute__((always_inline)) void matvec_T(
-    int K, int G, const float *restrict wT, const float *restrict b,
+/* out[0:G] = b + sum_k wT[k, :] v[k] for one column tile (G <= MAXB blocks) of a
+ * matrix whose rows are ld floats apart. The G/BLK accumulators stay in registers
+ * across k when K and G are constants (the callers below are instantiated for the
+ * common H). */
+static inline __attribute__((always_inline)) void matvec_tile(
+    int K, int G, int ld, const float *restrict wT, const float *restrict b,
     const float *restrict v, float *restrict out) {
-    if (G / BLK > MAXB) { /* wide layers: one block at a time */
-        for (int jb = 0; jb < G; jb += BLK) {
-            vf acc = LD(b + jb);
-            for (int k = 0; k < K; k++) acc += LD(wT + (size_t)k * G + jb) * v[k];
-            *(vf *)(out + jb) = acc;
-        }
-        return;
-    }
     /* U partial sums over k: at least 8 independent FMA chains (2 FMA units x ~4
      * cycles latency), or a narrow output (backward: 2 blocks over K = 96) would wait
      * on its own accumulators */
@@ -89,15 +82,27 @@ static inline __attribute__((always_inline)) void matvec_T(
     for (; k + u <= K; k += u)
         for (int p = 0; p < u; p++) {
             const float vk = v[k + p];
-            const float *w = wT + (size_t)(k + p) * G;
+            const float *w = wT + (size_t)(k + p) * ld;
             for (int q = 0; q < nb; q++) acc[p][q] += LD(w + q * BLK) * vk;
         }
     for (; k < K; k++)
-        for (int q = 0; q < nb; q++) acc[0][q] += LD(wT + (size_t)k * G + q * BLK) * v[k];
+        for (int q = 0; q < nb; q++) acc[0][q] += LD(wT + (size_t)k * ld + q * BLK) * v[k];
     for (int q = 0; q < nb; q++) {
         vf a = acc[0][q];
         for (int p = 1; p < u; p++) a += acc[p][q];
         *(vf *)(out + q * BLK) = a;
+    }
+}
+
+/* out[0:G] = b + sum_k wT[k, :] v[k], where wT [K, G] (row k holds column k of W): in
+ * column tiles of MAXB blocks (one tile up to G = 12 BLK; wider layers, e.g. H = 64
+ * with AVX2's 8-float blocks, in several: each tile keeps its own accumulators). */
+static inline __attribute__((always_inline)) void matvec_T(
+    int K, int G, const float *restrict wT, const float *restrict b,
+    const float *restrict v, float *restrict out) {
+    for (int j0 = 0; j0 < G; j0 += MAXB * BLK) {
+        const int gt = G - j0 < MAXB * BLK ? G - j0 : MAXB * BLK;
+        matvec_tile(K, gt, G, wT + j0, b + j0, v, out + j0);
     }
 }
 
@@ -141,29 +146,23 @@ static inline __attribute__((always_inline)) void matvec_S(
         }
 }
 
-/* out[p, :] += sum_t A[t, p] B[t, :] for p < P: A [T, P] and B [T, G] row-major. The
- * weight gradients of one sequence (P = F or H inputs, G = 3H gates): a tile of PT
- * rows of out (PT x G/BLK accumulators, at most NREG) stays
- * in registers over all T steps, each B row loaded once per tile. */
-static inline __attribute__((always_inline)) void outer_acc(
-    int T, int P, int G, const float *restrict A, const float *restrict B,
+/* out[p, 0:G] += sum_t A[t, p] B[t, 0:G] for p < P, one column tile (G <= MAXB
+ * blocks) of B and out, whose rows are ld floats apart; A [T, P] row-major. A tile of
+ * PT rows of out (PT x G/BLK accumulators, at most NREG) stays in registers over all
+ * T steps, each B row loaded once per tile. */
+static inline __attribute__((always_inline)) void outer_tile(
+    int T, int P, int G, int ld, const float *restrict A, const float *restrict B,
     float *restrict out) {
     const int nb = G / BLK;
-    if (nb > MAXB) {
-        for (int p = 0; p < P; p++)
-            for (int t = 0; t < T; t++)
-                for (int j = 0; j < G; j++) out[(size_t)p * G + j] += A[(size_t)t * P + p] * B[(size_t)t * G + j];
-        return;
-    }
     enum { PT = 4 };
     const int pt = NREG / nb > PT ? PT : (NREG / nb < 1 ? 1 : NREG / nb);
     int p = 0;
     for (; p + pt <= P; p += pt) {
         vf acc[PT][MAXB];
         for (int i = 0; i < pt; i++)
-            for (int q = 0; q < nb; q++) acc[i][q] = LD(out + (size_t)(p + i) * G + q * BLK);
+            for (int q = 0; q < nb; q++) acc[i][q] = LD(out + (size_t)(p + i) * ld + q * BLK);
         for (int t = 0; t < T; t++) {
-            const float *b = B + (size_t)t * G;
+            const float *b = B + (size_t)t * ld;
             const float *a = A + (size_t)t * P + p;
             for (int i = 0; i < pt; i++) {
                 const float ai = a[i];
@@ -171,11 +170,23 @@ static inline __attribute__((always_inline)) void outer_acc(
             }
         }
         for (int i = 0; i < pt; i++)
-            for (int q = 0; q < nb; q++) *(vf *)(out + (size_t)(p + i) * G + q * BLK) = acc[i][q];
+            for (int q = 0; q < nb; q++) *(vf *)(out + (size_t)(p + i) * ld + q * BLK) = acc[i][q];
     }
     for (; p < P; p++)
         for (int t = 0; t < T; t++)
-            for (int j = 0; j < G; j++) out[(size_t)p * G + j] += A[(size_t)t * P + p] * B[(size_t)t * G + j];
+            for (int j = 0; j < G; j++) out[(size_t)p * ld + j] += A[(size_t)t * P + p] * B[(size_t)t * ld + j];
+}
+
+/* out[p, :] += sum_t A[t, p] B[t, :] for p < P: A [T, P] and B [T, G] row-major. The
+ * weight gradients of one sequence (P = F or H inputs, G = 3H gates), in column tiles
+ * of MAXB blocks (one up to G = 12 BLK). */
+static inline __attribute__((always_inline)) void outer_acc(
+    int T, int P, int G, const float *restrict A, const float *restrict B,
+    float *restrict out) {
+    for (int j0 = 0; j0 < G; j0 += MAXB * BLK) {
+        const int gt = G - j0 < MAXB * BLK ? G - j0 : MAXB * BLK;
+        outer_tile(T, P, gt, G, A, B + j0, out + j0);
+    }
 }
 
 /* The GRU's input at step t of sequence s into xt[0:F]. Without a conv (cwT NULL): x's
