@@ -83,7 +83,7 @@ def test_window_probabilities_read_off_the_streams(
 ) -> None:
     """The window metrics read each window's p from its trial's stream: the same value as
     scoring the window alone, each trial streamed once while the parameters stand."""
-    import snapfit.models.streaming as S
+    import snapfit.models.scores as S
 
     test = window_sets["test"]
     fitted.trial_scores.clear()

@@ -27,6 +27,7 @@ from snapfit.models.calibration import sweep_threshold
 from snapfit.models.config import TrainConfig  # noqa: F401  (defined there, re-exported)
 from snapfit.models.flatparams import FlatParams, flat_parameters
 from snapfit.models.focal import focal_loss
+from snapfit.models.scores import window_probabilities
 
 CHECKPOINT_FORMAT = "snapfit-model/2"
 #: formats ``snapfit.models.load`` reads: /1 kept its torch weights in ``weights.pt``
@@ -66,7 +67,7 @@ class Detector(ABC):
         self.normalizer: Normalizer | None = None
         self.threshold: float = 0.5
         self.meta: dict[str, Any] = {}  # free-form provenance saved with the checkpoint
-        # each trial's streamed probabilities (models/streaming.py: trial_probabilities),
+        # each trial's streamed probabilities (models/scores.py: trial_probabilities),
         # for as long as the parameters stay as they are: fitting clears it
         self.trial_scores: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
 
@@ -100,8 +101,6 @@ class Detector(ABC):
         Returns the per-epoch history (val F1 and, when ``test`` is given and
         ``cfg.curve`` is on, test F1). ``log`` gets each epoch's record as it ends
         (models without epochs: their one record, once complete)."""
-        from snapfit.models.streaming import window_probabilities
-
         cfg = cfg or TrainConfig()
         self._log, self._logged = log, 0
         self.trial_scores.clear()

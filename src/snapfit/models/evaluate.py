@@ -22,7 +22,7 @@ from snapfit.models.clickcount import (
 from snapfit.models.config import ClickCountCfg, EventCfg
 from snapfit.models.latchcount import LatchTrial, expected_latches, latch_events, latch_metrics
 from snapfit.models.metrics import TrialEvents, detect_events, event_metrics, window_metrics
-from snapfit.models.streaming import (  # noqa: F401  (stream_probabilities: re-exported)
+from snapfit.models.scores import (  # noqa: F401  (stream_probabilities: re-exported)
     stream_probabilities,
     trial_probabilities,
     window_probabilities,

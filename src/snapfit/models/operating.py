@@ -29,7 +29,7 @@ import numpy as np
 from snapfit.loaders.windows import WindowSet, onset_rows
 from snapfit.models.base import Detector
 from snapfit.models.metrics import TrialEvents, detect_events, event_metrics
-from snapfit.models.streaming import trial_probabilities
+from snapfit.models.scores import trial_probabilities
 
 GRID = tuple(round(float(t), 3) for t in np.r_[np.arange(0.05, 0.951, 0.05), 0.97, 0.99])
 COLUMNS = ("threshold", "onsets", "recall", "fa_per_min", "latency_p50_ms", "latency_p95_ms")

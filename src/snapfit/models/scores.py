@@ -1,0 +1,59 @@
+"""A fitted detector's probabilities over whole trials, computed once per trial.
+
+``stream_probabilities`` is what the StreamingDetector emits for a trial, computed in
+batches; ``trial_probabilities`` keeps it per trial for as long as the detector's
+parameters stand (``Detector.fit`` clears ``trial_scores``), and
+``window_probabilities`` reads a window set's probabilities off those streams. The
+detector is typed ``Any``: ``models/base.py`` imports this module, not the reverse.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
+
+from snapfit.loaders.windows import WindowSet
+from snapfit.models.config import TrainConfig
+
+
+def stream_probabilities(
+    det: Any, x: np.ndarray, batch: int = TrainConfig.eval_batch
+) -> np.ndarray:
+    """p[n] for a trial's raw rows as the StreamingDetector would emit it (NaN for the
+    first T-1 rows), computed in batches: the streaming == batch equivalence is tested."""
+    T = det.window
+    p = np.full(len(x), np.nan)
+    if len(x) < T:
+        return p
+    z = det.normalizer(x)
+    view = sliding_window_view(z, T, axis=0).transpose(0, 2, 1)
+    p[T - 1 :] = det._proba_batched(len(view), view.__getitem__, batch)
+    return p
+
+
+def trial_probabilities(det: Any, ws: WindowSet, trial_id: int) -> np.ndarray:
+    """:func:`stream_probabilities` of one trial of raw ``ws``, streamed once per fitted
+    detector: a job scores its validation trials for the threshold and the operating
+    point, and its test trials for the window metrics, the events and the verifier."""
+    key = (id(ws.data), int(trial_id))
+    hit = det.trial_scores.get(key)
+    if hit is None or hit[0] is not ws.data:  # the array is kept: its id cannot be reused
+        hit = det.trial_scores[key] = (ws.data, stream_probabilities(det, ws.trial(trial_id)))
+    return hit[1]
+
+
+def window_probabilities(det: Any, ws: WindowSet) -> np.ndarray:
+    """p of each window of raw ``ws``, read off its trials' streams: a window is the
+    stream's window ending at its last row (the same rows, normalised the same way).
+    A set without trial rows is scored window by window."""
+    if not ws.trial_rows or len(ws) == 0:
+        return det.predict_set(ws)
+    p = np.empty(len(ws))
+    order = np.argsort(ws.trial_ids, kind="stable")
+    tids, first = np.unique(ws.trial_ids[order], return_index=True)
+    for tid, sel in zip(tids, np.split(order, first[1:]), strict=True):
+        r0, _ = ws.trial_rows[int(tid)]
+        p[sel] = trial_probabilities(det, ws, int(tid))[ws.starts[sel] - r0 + ws.window - 1]
+    return p
