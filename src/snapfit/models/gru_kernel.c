@@ -183,9 +183,17 @@ static inline __attribute__((always_inline)) void outer_tile(
 static inline __attribute__((always_inline)) void outer_acc(
     int T, int P, int G, const float *restrict A, const float *restrict B,
     float *restrict out) {
-    for (int j0 = 0; j0 < G; j0 += MAXB * BLK) {
-        const int gt = G - j0 < MAXB * BLK ? G - j0 : MAXB * BLK;
-        outer_tile(T, P, gt, G, A, B + j0, out + j0);
+    /* in blocks of TB rows of A and B: TB x 3H floats (6 KB at H = 32, TB = 16) stay in
+     * L1 while every row tile of out reads them; the whole of B (a group's 4 x 48 rows of
+     * gate gradients, 72 KB) read from L2 once per row of out was the bound on Zen 3's
+     * 32 KB L1. The same additions in the same order either way. */
+    enum { TB = 16 };
+    for (int t0 = 0; t0 < T; t0 += TB) {
+        const int tn = T - t0 < TB ? T - t0 : TB;
+        for (int j0 = 0; j0 < G; j0 += MAXB * BLK) {
+            const int gt = G - j0 < MAXB * BLK ? G - j0 : MAXB * BLK;
+            outer_tile(tn, P, gt, G, A + (size_t)t0 * P, B + (size_t)t0 * G + j0, out + j0);
+        }
     }
 }
 
