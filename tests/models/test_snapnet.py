@@ -9,7 +9,9 @@ from numpy.lib.stride_tricks import sliding_window_view
 
 import snapfit.models as M
 from snapfit.loaders.normalize import Normalizer
-from snapfit.models.snapnet import SnapNet, SnapNetModule
+from snapfit.models import gru_kernel
+from snapfit.models.base import BufferStreamer
+from snapfit.models.snapnet import SnapNet, SnapNetModule, SnapNetStreamer
 
 HP = SnapNet.defaults  # the authors' defaults (models/config.py SnapNetParams)
 
@@ -24,11 +26,16 @@ def random_snapnet(name: str, T: int = 50, J: int = 7, seed: int = 0) -> M.Detec
     return det
 
 
+@pytest.mark.parametrize("incremental", [True, False], ids=["incremental", "deployed"])
 @pytest.mark.parametrize(
     "name", ["snapnet", "snapnet_no_attention", "snapnet_no_gru", "snapnet_no_cnn"]
 )
-def test_incremental_stream_is_the_window_computation(name: str) -> None:
+def test_incremental_stream_is_the_window_computation(name: str, incremental: bool) -> None:
+    """The incremental streamer, and the one ``streamer()`` deploys (window rescoring
+    where the fused kernel runs), both give the batch model's numbers."""
     det = random_snapnet(name)
+    if incremental:
+        det.streamer = lambda: SnapNetStreamer(det)
     rng = np.random.default_rng(1)
     x = rng.normal(0, 1, (170, 7)).astype(np.float32)  # > 3 windows: the state ring wraps
     x[90:95] += 4.0  # a transient, so windows differ
@@ -38,6 +45,17 @@ def test_incremental_stream_is_the_window_computation(name: str) -> None:
     assert np.isnan(p_stream[:49]).all()
     np.testing.assert_allclose(p_stream[49:], p_batch, rtol=0, atol=2e-6)
     assert p_batch.std() > 1e-4  # the comparison is not between constants
+
+
+@pytest.mark.parametrize("name", ["snapnet", "snapnet_no_gru"])
+def test_the_deployed_streamer_rescores_only_where_the_kernel_runs(
+    name: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    det = random_snapnet(name)
+    rescores = det.module.gru is not None and gru_kernel.library() is not None
+    assert isinstance(det.streamer(), BufferStreamer if rescores else SnapNetStreamer)
+    monkeypatch.setattr(gru_kernel, "library", lambda: None)  # as SNAPFIT_FUSED_GRU=0
+    assert isinstance(det.streamer(), SnapNetStreamer)
 
 
 def test_default_architecture_matches_the_authors() -> None:

@@ -261,12 +261,14 @@ def epoch_cpu(sets: dict, names: list[str]) -> None:
 def streaming_side_by_side(det, stream: np.ndarray, window: int, blocks: int) -> None:
     """SnapNet's streaming step with the fused kernel and with nn.GRU (the kernel switched
     off as SNAPFIT_FUSED_GRU=0 does), in alternating blocks of the same samples: the
-    incremental numpy streamer that deployment uses (which never calls the kernel) and the
-    full-window rescoring path (BufferStreamer: the batch model on the last window, where
-    the kernel runs). p50/p99 of wall-clock and CPU time per step, in ms."""
+    incremental numpy streamer (SnapNetStreamer, which never calls the kernel; deployed
+    when the kernel is off) and the full-window rescoring path (BufferStreamer: the batch
+    model on the last window, where the kernel runs; deployed when it is on). p50/p99 of
+    wall-clock and CPU time per step, in ms."""
     import snapfit.models as M
     from snapfit.models import gru_kernel
     from snapfit.models.base import BufferStreamer
+    from snapfit.models.snapnet import SnapNetStreamer
 
     kernel_on = gru_kernel.library
     modes = {
@@ -283,8 +285,7 @@ def streaming_side_by_side(det, stream: np.ndarray, window: int, blocks: int) ->
             for name, (rescore, fused) in modes.items():
                 gru_kernel.library = kernel_on if fused else (lambda: None)
                 sd = M.StreamingDetector(det)
-                if rescore:
-                    sd._core = BufferStreamer(det)
+                sd._core = BufferStreamer(det) if rescore else SnapNetStreamer(det)
                 block = []
                 for sample in steps:
                     c0 = time.thread_time()

@@ -11,7 +11,8 @@ sample yields one new conv output shared by every window containing it, and we
 keep T' = T-k+1 GRU states in flight, one per window still being filled. Each
 step advances all of them by one GRU step (one batched matmul), starts a fresh
 state, and finishes the state that started T'-1 outputs ago — the same numbers
-as running the GRU over that window from h=0.
+as running the GRU over that window from h=0. Where the fused GRU kernel runs,
+``SnapNet.streamer()`` rescores the window instead (faster there, see its docstring).
 
 Ablations: ``attention=False`` (mean over joints), ``gru=False`` (max over time
 of the CNN features), ``cnn=False`` (GRU on the raw normalised velocities).
@@ -27,8 +28,8 @@ import torch.nn.functional as F
 from torch import nn
 
 from snapfit.errors import SnapfitError
-from snapfit.models import snapnet_head
-from snapfit.models.base import Streamer, TorchDetector
+from snapfit.models import gru_kernel, snapnet_head
+from snapfit.models.base import BufferStreamer, Streamer, TorchDetector
 from snapfit.models.config import SnapNetParams, TrainConfig, hparam_defaults
 from snapfit.models.flatparams import FlatParams
 from snapfit.models.focal import focal_loss
@@ -100,6 +101,14 @@ class SnapNet(TorchDetector):
         return SnapNetModule(**self.hparams, **self.variant)
 
     def streamer(self) -> Streamer:
+        """Where the fused kernel runs, rescoring the whole window each sample (J x T'
+        GRU steps in one C call) is faster than the incremental numpy streamer, which
+        does the same arithmetic (T' windows in flight) in ~10 numpy ops on [T', J, 3H]
+        arrays a sample: p50/p99 0.56/0.84 vs 0.81/1.65 ms here (AMD Zen 3), 0.23/0.39 vs
+        0.41/0.54 ms on the AVX-512 host (`speed models`' side-by-side table). Without the
+        kernel (or without a GRU) the incremental form is the faster one."""
+        if self.module.gru is not None and gru_kernel.library() is not None:
+            return BufferStreamer(self)
         return SnapNetStreamer(self)
 
     def _train_step(
