@@ -10,7 +10,7 @@ from numpy.lib.stride_tricks import sliding_window_view
 import snapfit.models as M
 from snapfit.loaders.normalize import Normalizer
 from snapfit.models import gru_kernel
-from snapfit.models.base import BufferStreamer
+from snapfit.models.base import BufferStreamer, Detector, TorchDetector
 from snapfit.models.snapnet import SnapNet, SnapNetModule, SnapNetStreamer
 
 HP = SnapNet.defaults  # the authors' defaults (models/config.py SnapNetParams)
@@ -56,6 +56,43 @@ def test_the_deployed_streamer_rescores_only_where_the_kernel_runs(
     assert isinstance(det.streamer(), BufferStreamer if rescores else SnapNetStreamer)
     monkeypatch.setattr(gru_kernel, "library", lambda: None)  # as SNAPFIT_FUSED_GRU=0
     assert isinstance(det.streamer(), SnapNetStreamer)
+
+
+@pytest.mark.parametrize(
+    "name", ["snapnet", "snapnet_no_attention", "snapnet_no_gru", "snapnet_no_cnn"]
+)
+def test_a_stream_shares_rows_and_gives_the_windows_numbers(name: str) -> None:
+    """_proba_rows (the conv and input projection once per row where the kernel runs)
+    equals scoring every stride-1 window on its own, over several batches."""
+    det = random_snapnet(name)
+    z = np.random.default_rng(2).normal(0, 1, (170, 7)).astype(np.float32)
+    z[90:95] += 4.0
+    shared = det._proba_rows(z, batch=32)
+    single = Detector._proba_rows(det, z, batch=32)
+    assert len(shared) == 170 - 50 + 1
+    np.testing.assert_allclose(shared, single, rtol=0, atol=1e-6)
+    assert single.std() > 1e-4
+
+
+def test_a_dense_set_is_scored_through_its_streams(
+    window_sets: dict, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import snapfit.models.snapnet as S
+
+    val = window_sets["val"]
+    det = random_snapnet("snapnet", T=val.window, J=len(val.channels))
+    det.channels = list(val.channels)
+    z = val.with_data(det.normalizer(val.data))
+    one_by_one = TorchDetector._proba_normed_set(det, z, 64)
+    calls: list[int] = []
+    real = S.normed_stream
+    monkeypatch.setattr(S, "normed_stream", lambda d, x, b: calls.append(len(x)) or real(d, x, b))
+    monkeypatch.setattr(S, "STREAM_SHARE", 0.0)  # every set counts as dense
+    np.testing.assert_allclose(det._proba_normed_set(z, 64), one_by_one, rtol=0, atol=1e-6)
+    assert len(calls) == len(set(z.trial_ids.tolist())) > 0
+    monkeypatch.setattr(S, "STREAM_SHARE", 2.0)  # none does
+    np.testing.assert_array_equal(det._proba_normed_set(z, 64), one_by_one)
+    assert len(calls) == len(set(z.trial_ids.tolist()))
 
 
 def test_default_architecture_matches_the_authors() -> None:

@@ -18,6 +18,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 import torch
+from numpy.lib.stride_tricks import sliding_window_view
 from torch import nn
 
 from snapfit.errors import SnapfitError
@@ -145,6 +146,13 @@ class Detector(ABC):
 
     def _proba_normed_set(self, z: WindowSet, batch: int) -> np.ndarray:
         return self._proba_batched(len(z), z.batch, batch)
+
+    def _proba_rows(self, z: np.ndarray, batch: int = TrainConfig.eval_batch) -> np.ndarray:
+        """p of every stride-1 window of normalised rows ``z [n, C]``, the window ending
+        at row T-1 first (n - T + 1 of them); a model whose overlapping windows share
+        work may compute them faster."""
+        view = sliding_window_view(z, self.window, axis=0).transpose(0, 2, 1)
+        return self._proba_batched(len(view), view.__getitem__, batch)
 
     def _proba_batched(self, n: int, take: Any, batch: int = TrainConfig.eval_batch) -> np.ndarray:
         """p for ``n`` normalised windows, ``take(slice)`` giving each batch of them

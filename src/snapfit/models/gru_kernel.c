@@ -223,6 +223,17 @@ static inline __attribute__((always_inline)) void step_input(
 /* Sequences per group: as many as the accumulators of the widest mat-vec allow. */
 #define GROUP(H) ((H) <= 32 ? 4 : 2)
 
+/* Hidden unit i's gates r, z, n and new state hn (declared here) from its input
+ * pre-activations gs[i], gs[H + i], gs[2H + i] (x W_ih^T + b_ih) and recurrent ones
+ * ghs[...] (W_hh h + b_hh), h its state. A macro, not an inline function: with
+ * pointers to r, z, n, the `omp simd` loop of a runtime width (H = 48) stored wrong
+ * values for them here (gcc 12.2; not analysed further). */
+#define GRU_CELL(gs, ghs, H, i, h, r, z, n, hn)                    \
+    const float r = sigm((gs)[i] + (ghs)[i]);                       \
+    const float z = sigm((gs)[(H) + (i)] + (ghs)[(H) + (i)]);       \
+    const float n = tanh_((gs)[2 * (H) + (i)] + r * (ghs)[2 * (H) + (i)]); \
+    const float hn = (1.0f - z) * n + z * (h)
+
 /* wihT [F, 3H] = W_ih^T and whT [H, 3H] = W_hh^T; T is the number of GRU steps.
  * hs [N, T, H] receives every hidden state, or (hs NULL) hlast [N, H] the final one.
  * When rz is not NULL the step's r, z [N, T, 2H], n [N, T, H] and W_hn h + b_hn
@@ -249,10 +260,7 @@ static inline __attribute__((always_inline)) void forward_group(
             const size_t o = ((size_t)(s0 + s) * T + t) * H;
 #pragma omp simd
             for (int i = 0; i < H; i++) {
-                const float r = sigm(gs[i] + ghs[i]);
-                const float z = sigm(gs[H + i] + ghs[H + i]);
-                const float n = tanh_(gs[2 * H + i] + r * ghs[2 * H + i]);
-                const float hn = (1.0f - z) * n + z * hh[i];
+                GRU_CELL(gs, ghs, H, i, hh[i], r, z, n, hn);
                 if (rz) {
                     rz[2 * o + i] = r;
                     rz[2 * o + H + i] = z;
@@ -301,6 +309,57 @@ static inline __attribute__((always_inline)) int forward_impl(
                  rz, nn, ghn, h, xt, g, gh);
 done:
     free(h); free(xt); free(g); free(gh);
+    return rc;
+}
+
+/* Scoring from precomputed input pre-activations: gi + s*sgn + t*sgt holds x_t W_ih^T +
+ * b_ih [3H] of sequence s at step t. Stride-1 windows of one recording share them (a
+ * window starting one sample later reads the same rows one step earlier), so a stream
+ * computes each sample's conv and input projection once instead of once per window
+ * containing it. Sequences s0 .. s0+S-1 advance together; their final states go to
+ * hlast [N, H]; h [S, H] and gh [S, 3H] are scratch. */
+static inline __attribute__((always_inline)) void forward_gi_group(
+    int S, int s0, int T, int H, const float *restrict gi, long sgn, long sgt,
+    const float *restrict whT, const float *restrict bhh, float *restrict hlast,
+    float *restrict h, float *restrict gh) {
+    const int G = 3 * H;
+    memset(h, 0, sizeof(float) * (size_t)S * H);
+    for (int t = 0; t < T; t++) {
+        matvec_S(S, H, G, whT, bhh, 0, h, H, gh, G);
+        for (int s = 0; s < S; s++) {
+            const float *gs = gi + (s0 + s) * sgn + t * sgt, *ghs = gh + s * G;
+            float *hh = h + s * H;
+#pragma omp simd
+            for (int i = 0; i < H; i++) {
+                GRU_CELL(gs, ghs, H, i, hh[i], r, z, n, hn);
+                hh[i] = hn;
+            }
+        }
+    }
+    memcpy(hlast + (size_t)s0 * H, h, sizeof(float) * (size_t)S * H);
+}
+
+static __attribute__((noinline)) void forward_gi_rest(
+    int s0, int N, int T, int H, const float *gi, long sgn, long sgt, const float *whT,
+    const float *bhh, float *hlast, float *h, float *gh) {
+    for (; s0 < N; s0++) forward_gi_group(1, s0, T, H, gi, sgn, sgt, whT, bhh, hlast, h, gh);
+}
+
+static inline __attribute__((always_inline)) int forward_gi_impl(
+    int N, int T, int H, const float *restrict gi, long sgn, long sgt,
+    const float *restrict whT, const float *restrict bhh, float *restrict hlast) {
+    const int SG = GROUP(H);
+    if (H % BLK) return 2;
+    float *h = malloc(sizeof(float) * (size_t)SG * H);
+    float *gh = malloc(sizeof(float) * (size_t)SG * 3 * H);
+    int rc = 0;
+    if (!h || !gh) { rc = 1; goto done; }
+    int s0 = 0;
+    for (; s0 + SG <= N; s0 += SG)
+        forward_gi_group(SG, s0, T, H, gi, sgn, sgt, whT, bhh, hlast, h, gh);
+    forward_gi_rest(s0, N, T, H, gi, sgn, sgt, whT, bhh, hlast, h, gh);
+done:
+    free(h); free(gh);
     return rc;
 }
 
@@ -487,4 +546,14 @@ int gru_backward(int N, int T, int H, int F, int K, const float *dhs, const floa
                  long sdt, long sdf) {
     DISPATCH(backward_impl, K, dhs, dhlast, whh, wih, hs, rz, nn, ghn, x, sxn, sxt, sxf, cwT,
              cb, dwihT, dwhhT, dbih, dbhh, dcwT, dcb, dx, sdn, sdt, sdf)
+}
+
+/* Final states from precomputed input pre-activations (forward_gi_impl); scoring only. */
+int gru_forward_gi(int N, int T, int H, const float *gi, long sgn, long sgt, const float *whT,
+                   const float *bhh, float *hlast) {
+    switch (H) {
+    case 32: return forward_gi_impl(N, T, 32, gi, sgn, sgt, whT, bhh, hlast);
+    case 64: return forward_gi_impl(N, T, 64, gi, sgn, sgt, whT, bhh, hlast);
+    default: return forward_gi_impl(N, T, H, gi, sgn, sgt, whT, bhh, hlast);
+    }
 }

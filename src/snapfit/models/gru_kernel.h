@@ -14,5 +14,7 @@ int gru_backward(int N, int T, int H, int F, int K, const float *dhs, const floa
                  long sxf, const float *cwT, const float *cb, float *dwihT, float *dwhhT,
                  float *dbih, float *dbhh, float *dcwT, float *dcb, float *dx, long sdn,
                  long sdt, long sdf);
+int gru_forward_gi(int N, int T, int H, const float *gi, long sgn, long sgt, const float *whT,
+                   const float *bhh, float *hlast);
 
 #endif

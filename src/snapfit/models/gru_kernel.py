@@ -116,6 +116,8 @@ def library() -> ctypes.CDLL | None:
     L, i = ctypes.c_long, ctypes.c_int
     lib.gru_forward.argtypes = [i, i, i, i, i, _P, L, L, L, *[_P] * 11]
     lib.gru_backward.argtypes = [i, i, i, i, i, *[_P] * 9, L, L, L, *[_P] * 9, L, L, L]
+    lib.gru_forward_gi.restype = ctypes.c_int
+    lib.gru_forward_gi.argtypes = [i, i, i, _P, L, L, _P, _P, _P]
     f = ctypes.c_float
     lib.head_loss.restype = ctypes.c_int
     lib.head_loss.argtypes = [i, i, i, i, i, *[_P] * 7, f, _P, _P, f, f, *[_P] * 9]
@@ -244,6 +246,24 @@ def gru_sequence(gru: nn.GRU, x: torch.Tensor, last_only: bool = False) -> torch
     if not torch.is_grad_enabled():  # scoring: no graph, so nothing kept for a backward
         return _run_forward(None, x, None, *w, last_only, x.shape[1])
     return _FusedGRU.apply(x, *w, last_only)
+
+
+def gru_from_gates(
+    gru: nn.GRU, gi: torch.Tensor, n_seq: int, steps: int, sgn: int, sgt: int
+) -> torch.Tensor:
+    """Final states ``[n_seq, H]`` of ``gru`` from h = 0 over ``steps`` steps whose input
+    pre-activations (x W_ih^T + b_ih, [3H]) sequence s reads at step t from contiguous
+    ``gi``'s storage at ``s * sgn + t * sgt``: overlapping windows of one recording
+    share those rows (``SnapNet._proba_rows``). Scoring only, fused kernel only
+    (``fused_ok``); the caller keeps ``gi`` covering every row it names."""
+    H = gru.hidden_size
+    hlast = gi.new_empty(n_seq, H)
+    w = [gru.weight_hh_l0.detach().t().contiguous(), gru.bias_hh_l0.detach().contiguous()]
+    rc = library().gru_forward_gi(
+        n_seq, steps, H, _ptr(gi), sgn, sgt, _ptr(w[0]), _ptr(w[1]), _ptr(hlast)
+    )
+    _check(rc, "forward from gates")
+    return hlast
 
 
 def conv_fused_ok(conv: nn.Conv1d, gru: nn.GRU, x: torch.Tensor) -> bool:

@@ -9,10 +9,10 @@ detector is typed ``Any``: ``models/base.py`` imports this module, not the rever
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from numpy.lib.stride_tricks import sliding_window_view
 
 from snapfit.loaders.windows import WindowSet
 from snapfit.models.config import TrainConfig
@@ -23,13 +23,14 @@ def stream_probabilities(
 ) -> np.ndarray:
     """p[n] for a trial's raw rows as the StreamingDetector would emit it (NaN for the
     first T-1 rows), computed in batches: the streaming == batch equivalence is tested."""
-    T = det.window
-    p = np.full(len(x), np.nan)
-    if len(x) < T:
-        return p
-    z = det.normalizer(x)
-    view = sliding_window_view(z, T, axis=0).transpose(0, 2, 1)
-    p[T - 1 :] = det._proba_batched(len(view), view.__getitem__, batch)
+    return normed_stream(det, det.normalizer(x), batch)
+
+
+def normed_stream(det: Any, z: np.ndarray, batch: int = TrainConfig.eval_batch) -> np.ndarray:
+    """:func:`stream_probabilities` of rows already normalised."""
+    p = np.full(len(z), np.nan)
+    if len(z) >= det.window:
+        p[det.window - 1 :] = det._proba_rows(z, batch)
     return p
 
 
@@ -50,10 +51,23 @@ def window_probabilities(det: Any, ws: WindowSet) -> np.ndarray:
     A set without trial rows is scored window by window."""
     if not ws.trial_rows or len(ws) == 0:
         return det.predict_set(ws)
+    return read_off(ws, lambda tid: trial_probabilities(det, ws, tid))
+
+
+def read_off(ws: WindowSet, stream: Callable[[int], np.ndarray]) -> np.ndarray:
+    """p of each window of ``ws`` (which has trial rows) from ``stream(trial_id)``, one
+    p per row of that trial: a window's is the stream's at its last row."""
     p = np.empty(len(ws))
     order = np.argsort(ws.trial_ids, kind="stable")
     tids, first = np.unique(ws.trial_ids[order], return_index=True)
     for tid, sel in zip(tids, np.split(order, first[1:]), strict=True):
         r0, _ = ws.trial_rows[int(tid)]
-        p[sel] = trial_probabilities(det, ws, int(tid))[ws.starts[sel] - r0 + ws.window - 1]
+        p[sel] = stream(int(tid))[ws.starts[sel] - r0 + ws.window - 1]
     return p
+
+
+def stream_windows(ws: WindowSet) -> int:
+    """How many windows the streams of the trials ``ws`` draws from hold (every
+    stride-1 window of each)."""
+    rows = (ws.trial_rows[int(t)][1] for t in np.unique(ws.trial_ids))
+    return sum(max(n - ws.window + 1, 0) for n in rows)

@@ -28,12 +28,20 @@ import torch.nn.functional as F
 from torch import nn
 
 from snapfit.errors import SnapfitError
+from snapfit.loaders.windows import WindowSet
 from snapfit.models import gru_kernel, snapnet_head
 from snapfit.models.base import BufferStreamer, Streamer, TorchDetector
 from snapfit.models.config import SnapNetParams, TrainConfig, hparam_defaults
 from snapfit.models.flatparams import FlatParams
 from snapfit.models.focal import focal_loss
 from snapfit.models.gru_kernel import conv_gru_sequence, gru_sequence
+from snapfit.models.scores import normed_stream, read_off, stream_windows
+
+#: a window set is scored through its trials' streams when it holds at least this share
+#: of their stride-1 windows: a stream cost 0.52-0.65 of scoring its windows one by one
+#: (401 windows of a random SnapNet, 6 runs, 1 thread, AMD Zen 3:
+#: ``python docs/measurements/shared_rows/cost.py``)
+STREAM_SHARE = 0.6
 
 
 class SnapNetModule(nn.Module):
@@ -110,6 +118,51 @@ class SnapNet(TorchDetector):
         if self.module.gru is not None and gru_kernel.library() is not None:
             return BufferStreamer(self)
         return SnapNetStreamer(self)
+
+    def _shares_rows(self, x: torch.Tensor) -> bool:
+        """Whether overlapping windows of the rows ``x [J, n]`` can share their conv and
+        input projection (``_proba_rows``): the fused kernel runs this encoder."""
+        m = self.module
+        return (
+            m.conv is not None and m.gru is not None and gru_kernel.conv_fused_ok(m.conv, m.gru, x)
+        )
+
+    @torch.inference_mode()
+    def _proba_rows(self, z: np.ndarray, batch: int = TrainConfig.eval_batch) -> np.ndarray:
+        """Every stride-1 window of ``z [n, J]``: a window starting one row later runs its
+        GRU over the same conv outputs one step earlier, so the conv + ReLU and the input
+        projection x W_ih^T + b_ih run once per row (torch: conv1d, addmm) and the kernel
+        reads each window's steps off those rows (``gru_from_gates``): per window, the
+        recurrence only. The same numbers as the window by window path up to float
+        rounding (the conv and projection sum in another order)."""
+        m = self.module
+        x = torch.from_numpy(np.ascontiguousarray(z.T, np.float32))  # [J, n]
+        T, (J, n) = self.window, x.shape
+        if n < T or not self._shares_rows(x):
+            return super()._proba_rows(z, batch)
+        m.eval()
+        gru = m.gru
+        H, steps = gru.hidden_size, T - m.kernel + 1
+        c = torch.relu(m.conv(x[:, None]))  # [J, F, n - k + 1]
+        rows = c.permute(2, 0, 1).reshape(-1, c.shape[1])  # conv output tau of joint j: tau J + j
+        gi = torch.addmm(gru.bias_ih_l0, rows, gru.weight_ih_l0.t()).contiguous()
+        G, nw, out = 3 * H, n - T + 1, []
+        for w0 in range(0, nw, batch):
+            nb = min(batch, nw - w0)
+            # sequence (w - w0) J + j reads row (w + t) J + j at step t: s G + t J G
+            h = gru_kernel.gru_from_gates(gru, gi[w0 * J :], nb * J, steps, G, J * G)
+            logit = m.head(m.pool(h.view(nb, J, H))).squeeze(-1)
+            out.append(torch.sigmoid(logit).double().numpy())
+        return np.concatenate(out)
+
+    def _proba_normed_set(self, z: WindowSet, batch: int) -> np.ndarray:
+        """A set that holds most of its trials' stride-1 windows (a validation split) is
+        scored through those trials' streams (``_proba_rows``: per window the recurrence
+        only), a sparser one window by window."""
+        x = torch.empty(len(self.channels), self.window)  # the shapes _shares_rows checks
+        if z.trial_rows and len(z) >= STREAM_SHARE * stream_windows(z) and self._shares_rows(x):
+            return read_off(z, lambda tid: normed_stream(self, z.trial(tid), batch))
+        return super()._proba_normed_set(z, batch)
 
     def _train_step(
         self, xb: torch.Tensor, yb: torch.Tensor, cfg: TrainConfig, params: FlatParams
