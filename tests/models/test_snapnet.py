@@ -10,8 +10,8 @@ from numpy.lib.stride_tricks import sliding_window_view
 import snapfit.models as M
 from snapfit.loaders.normalize import Normalizer
 from snapfit.models import gru_kernel
-from snapfit.models.base import BufferStreamer, Detector, TorchDetector
-from snapfit.models.snapnet import SnapNet, SnapNetModule, SnapNetStreamer
+from snapfit.models.base import Detector, TorchDetector
+from snapfit.models.snapnet import SnapNet, SnapNetModule, SnapNetRowStreamer, SnapNetStreamer
 
 HP = SnapNet.defaults  # the authors' defaults (models/config.py SnapNetParams)
 
@@ -31,7 +31,7 @@ def random_snapnet(name: str, T: int = 50, J: int = 7, seed: int = 0) -> M.Detec
     "name", ["snapnet", "snapnet_no_attention", "snapnet_no_gru", "snapnet_no_cnn"]
 )
 def test_incremental_stream_is_the_window_computation(name: str, incremental: bool) -> None:
-    """The incremental streamer, and the one ``streamer()`` deploys (window rescoring
+    """The incremental streamer, and the one ``streamer()`` deploys (the row streamer
     where the fused kernel runs), both give the batch model's numbers."""
     det = random_snapnet(name)
     if incremental:
@@ -48,14 +48,14 @@ def test_incremental_stream_is_the_window_computation(name: str, incremental: bo
 
 
 @pytest.mark.parametrize("name", ["snapnet", "snapnet_no_gru"])
-def test_the_deployed_streamer_rescores_only_where_the_kernel_runs(
+def test_the_row_streamer_runs_only_where_the_kernel_runs(
     name: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     det = random_snapnet(name)
-    rescores = det.module.gru is not None and gru_kernel.library() is not None
-    assert isinstance(det.streamer(), BufferStreamer if rescores else SnapNetStreamer)
+    rows = det.module.gru is not None and gru_kernel.library() is not None
+    assert type(det.streamer()) is (SnapNetRowStreamer if rows else SnapNetStreamer)
     monkeypatch.setattr(gru_kernel, "library", lambda: None)  # as SNAPFIT_FUSED_GRU=0
-    assert isinstance(det.streamer(), SnapNetStreamer)
+    assert type(det.streamer()) is SnapNetStreamer
 
 
 @pytest.mark.parametrize(

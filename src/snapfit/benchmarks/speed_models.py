@@ -261,31 +261,33 @@ def epoch_cpu(sets: dict, names: list[str]) -> None:
 def streaming_side_by_side(det, stream: np.ndarray, window: int, blocks: int) -> None:
     """SnapNet's streaming step with the fused kernel and with nn.GRU (the kernel switched
     off as SNAPFIT_FUSED_GRU=0 does), in alternating blocks of the same samples: the
+    row streamer (SnapNetRowStreamer: one row of input projections per sample, the
+    kernel's recurrence over the newest window; deployed where the kernel runs), the
     incremental numpy streamer (SnapNetStreamer, which never calls the kernel; deployed
-    when the kernel is off) and the full-window rescoring path (BufferStreamer: the batch
-    model on the last window, where the kernel runs; deployed when it is on). p50/p99 of
-    wall-clock and CPU time per step, in ms."""
+    without it) and full-window rescoring (BufferStreamer: the batch model on the last
+    window). p50/p99 of wall-clock and CPU time per step, in ms."""
     import snapfit.models as M
     from snapfit.models import gru_kernel
     from snapfit.models.base import BufferStreamer
-    from snapfit.models.snapnet import SnapNetStreamer
+    from snapfit.models.snapnet import SnapNetRowStreamer, SnapNetStreamer
 
     kernel_on = gru_kernel.library
     modes = {
-        "incremental streamer, kernel loaded": (False, True),
-        "incremental streamer, nn.GRU (kernel off)": (False, False),
-        "window rescoring, fused kernel": (True, True),
-        "window rescoring, nn.GRU (kernel off)": (True, False),
+        "row streamer (deployed with the kernel)": ("rows", True),
+        "incremental streamer (deployed without)": ("incremental", False),
+        "window rescoring, fused kernel": ("rescore", True),
+        "window rescoring, nn.GRU (kernel off)": ("rescore", False),
     }
+    cores = {"rows": SnapNetRowStreamer, "incremental": SnapNetStreamer, "rescore": BufferStreamer}
     wall: dict[str, list] = {k: [] for k in modes}
     cpu: dict[str, list] = {k: [] for k in modes}
     steps = stream[: min(len(stream), 1000 + window)]
     try:
         for _ in range(blocks):
-            for name, (rescore, fused) in modes.items():
+            for name, (kind, fused) in modes.items():
                 gru_kernel.library = kernel_on if fused else (lambda: None)
                 sd = M.StreamingDetector(det)
-                sd._core = BufferStreamer(det) if rescore else SnapNetStreamer(det)
+                sd._core = cores[kind](det)
                 block = []
                 for sample in steps:
                     c0 = time.thread_time()

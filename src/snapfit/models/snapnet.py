@@ -12,7 +12,8 @@ keep T' = T-k+1 GRU states in flight, one per window still being filled. Each
 step advances all of them by one GRU step (one batched matmul), starts a fresh
 state, and finishes the state that started T'-1 outputs ago — the same numbers
 as running the GRU over that window from h=0. Where the fused GRU kernel runs,
-``SnapNet.streamer()`` rescores the window instead (faster there, see its docstring).
+``SnapNet.streamer()`` keeps one row of input projections per sample instead and runs
+the kernel's recurrence over the newest window (faster there, see its docstring).
 
 Ablations: ``attention=False`` (mean over joints), ``gru=False`` (max over time
 of the CNN features), ``cnn=False`` (GRU on the raw normalised velocities).
@@ -30,7 +31,7 @@ from torch import nn
 from snapfit.errors import SnapfitError
 from snapfit.loaders.windows import WindowSet
 from snapfit.models import gru_kernel, snapnet_head
-from snapfit.models.base import BufferStreamer, Streamer, TorchDetector
+from snapfit.models.base import Streamer, TorchDetector
 from snapfit.models.config import SnapNetParams, TrainConfig, hparam_defaults
 from snapfit.models.flatparams import FlatParams
 from snapfit.models.focal import focal_loss
@@ -109,14 +110,17 @@ class SnapNet(TorchDetector):
         return SnapNetModule(**self.hparams, **self.variant)
 
     def streamer(self) -> Streamer:
-        """Where the fused kernel runs, rescoring the whole window each sample (J x T'
-        GRU steps in one C call) is faster than the incremental numpy streamer, which
-        does the same arithmetic (T' windows in flight) in ~10 numpy ops on [T', J, 3H]
-        arrays a sample: p50/p99 0.56/0.84 vs 0.81/1.65 ms here (AMD Zen 3), 0.23/0.39 vs
-        0.41/0.54 ms on the AVX-512 host (`speed models`' side-by-side table). Without the
-        kernel (or without a GRU) the incremental form is the faster one."""
-        if self.module.gru is not None and gru_kernel.library() is not None:
-            return BufferStreamer(self)
+        """Where the fused kernel runs, the row streamer (each sample's conv output and
+        input projection once, the kernel's recurrence over the newest window's rows):
+        the incremental numpy streamer does the same recurrence arithmetic (T' windows
+        in flight) in ~10 numpy ops on [T', J, 3H] arrays a sample, which measured slower
+        than even rescoring the whole window through the kernel (p50/p99 0.76/1.38 vs
+        0.58/0.91 ms here, AMD Zen 3; 0.41/0.54 vs 0.23/0.39 ms on the AVX-512 host:
+        `speed models`' side-by-side table, which times all of them). Without the kernel
+        (or without a GRU) the incremental streamer runs."""
+        gru = self.module.gru
+        if gru is not None and gru_kernel.fused_ok(gru, torch.empty(1, 1, gru.input_size)):
+            return SnapNetRowStreamer(self)
         return SnapNetStreamer(self)
 
     def _shares_rows(self, x: torch.Tensor) -> bool:
@@ -193,6 +197,121 @@ class SnapNetNoGRU(SnapNet):
 class SnapNetNoCNN(SnapNet):
     name = "snapnet_no_cnn"
     variant = {"cnn": False}
+
+
+def _sigmoid(x: np.ndarray) -> np.ndarray:
+    # exp(-log(1 + e^-x)): no overflow warning for very negative logits
+    return np.exp(-np.logaddexp(0.0, -x))
+
+
+class SnapNetStreamer(Streamer):
+    """Exact incremental SnapNet in numpy float32 (see the module docstring)."""
+
+    def __init__(self, det: SnapNet) -> None:
+        m: SnapNetModule = det.module
+        g = {k: v.detach().cpu().numpy().astype(np.float32) for k, v in m.state_dict().items()}
+        self.J, self.T = len(det.channels), det.window
+        self.k = m.kernel
+        self.L = self.T - self.k + 1  # conv outputs per window (T')
+        self.cnn, self.gru, self.att = m.use_cnn, m.use_gru, m.use_att
+        if self.cnn:
+            self.cw = g["conv.weight"][:, 0, :].T.copy()  # [k, d_c]
+            self.cb = g["conv.bias"]
+        if self.gru:
+            self.w_ih, self.w_hh = g["gru.weight_ih_l0"].T.copy(), g["gru.weight_hh_l0"].T.copy()
+            self.b_ih, self.b_hh = g["gru.bias_ih_l0"], g["gru.bias_hh_l0"]
+            self.H = self.b_hh.shape[0] // 3
+        if self.att:
+            self.aw, self.ab = g["att_w.weight"].T.copy(), g["att_w.bias"]
+            self.au = g["att_u.weight"][0]
+        self.h1w, self.h1b = g["head.0.weight"].T.copy(), g["head.0.bias"]
+        self.h2w, self.h2b = g["head.3.weight"][0], g["head.3.bias"][0]
+        self.reset()
+
+    def reset(self) -> None:
+        self.raw = np.zeros((self.k, self.J), np.float32)  # last k samples, oldest first
+        self.n = 0  # samples seen
+        self.m = 0  # conv outputs produced
+        if self.gru:
+            self.hs = np.zeros((self.L, self.J, self.H), np.float32)
+        else:
+            self.feats = np.zeros((self.L, self.J, self.cw.shape[1]), np.float32)
+
+    def push(self, z: np.ndarray) -> float:
+        self.raw[:-1] = self.raw[1:]
+        self.raw[-1] = z
+        self.n += 1
+        if self.n < self.k:
+            return float("nan")
+        # one new conv output per joint: c[J, F]
+        raw = self.raw
+        c = np.maximum(raw.T @ self.cw + self.cb, 0.0) if self.cnn else raw[-1][:, None]
+        e = self._embedding(c)
+        return float("nan") if e is None else self._head(e)
+
+    def _embedding(self, c: np.ndarray) -> np.ndarray | None:
+        """The joint embeddings [J, E] of the window that the conv output ``c`` completes
+        (None while the first window fills)."""
+        m, L = self.m, self.L
+        self.m += 1
+        if self.gru:
+            hs = self.hs
+            hs[m % L] = 0.0  # the window whose first conv output is c starts here
+            gi = c @ self.w_ih + self.b_ih  # [J, 3H], shared by all windows in flight
+            gh = hs @ self.w_hh + self.b_hh  # [L, J, 3H]
+            H = self.H
+            r = _sigmoid(gi[:, :H] + gh[..., :H])
+            u = _sigmoid(gi[:, H : 2 * H] + gh[..., H : 2 * H])
+            cand = np.tanh(gi[:, 2 * H :] + r * gh[..., 2 * H :])
+            hs[:] = (1.0 - u) * cand + u * hs
+            if m < L - 1:
+                return None
+            return hs[(m + 1) % L]  # the state that has now consumed L outputs
+        self.feats[m % L] = c
+        return None if m < L - 1 else self.feats.max(0)
+
+    def _head(self, e: np.ndarray) -> float:
+        if self.att:
+            s = np.tanh(e @ self.aw + self.ab) @ self.au  # [J]
+            w = np.exp(s - s.max())
+            pooled = (w / w.sum()) @ e
+        else:
+            pooled = e.mean(0)
+        hid = np.maximum(pooled @ self.h1w + self.h1b, 0.0)
+        return float(_sigmoid(np.float64(hid @ self.h2w + self.h2b)))
+
+
+class SnapNetRowStreamer(SnapNetStreamer):
+    """Where the fused kernel runs: each sample's conv output and input projection once
+    (a ring of the last T' rows of x W_ih^T + b_ih, [T', J, 3H]), then the kernel's
+    recurrence over the newest window's rows (``gru_from_gates``, J sequences x T'
+    steps) and the numpy head. The incremental streamer advances T' states per sample in
+    numpy; rescoring the whole window recomputes T' conv outputs and projections."""
+
+    def __init__(self, det: SnapNet) -> None:
+        self.layer = det.module.gru
+        super().__init__(det)
+
+    def reset(self) -> None:
+        super().reset()
+        # 2 T' rows, oldest first: the newest window's rows are one contiguous slice
+        self.rows = torch.zeros(2 * self.L, self.J, 3 * self.H)
+        self.rows_np = self.rows.numpy()
+
+    def _embedding(self, c: np.ndarray) -> np.ndarray | None:
+        L = self.L
+        if self.m == 2 * L:  # slide: keep the last L-1 rows at the front
+            self.rows_np[: L - 1] = self.rows_np[L + 1 :]
+            self.m = L - 1
+        self.rows_np[self.m] = c @ self.w_ih + self.b_ih
+        self.m += 1
+        if self.m < L:
+            return None
+        G = 3 * self.H
+        h = gru_kernel.gru_from_gates(
+            self.layer, self.rows[self.m - L : self.m], self.J, L, G, self.J * G
+        )
+        return h.numpy()
 
 
 def _sigmoid(x: np.ndarray) -> np.ndarray:
