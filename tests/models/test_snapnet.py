@@ -63,11 +63,11 @@ def test_the_row_streamer_runs_only_where_the_kernel_runs(
 )
 def test_a_stream_shares_rows_and_gives_the_windows_numbers(name: str) -> None:
     """_proba_rows (the conv and input projection once per row where the kernel runs)
-    equals scoring every stride-1 window on its own, over several batches."""
+    equals scoring every stride-1 window on its own, over several chunks of rows."""
     det = random_snapnet(name)
     z = np.random.default_rng(2).normal(0, 1, (170, 7)).astype(np.float32)
     z[90:95] += 4.0
-    shared = det._proba_rows(z, batch=32)
+    shared = det._proba_rows(z, batch=4)  # in chunks of 32 windows
     single = Detector._proba_rows(det, z, batch=32)
     assert len(shared) == 170 - 50 + 1
     np.testing.assert_allclose(shared, single, rtol=0, atol=1e-6)

@@ -112,12 +112,11 @@ class SnapNet(TorchDetector):
     def streamer(self) -> Streamer:
         """Where the fused kernel runs, the row streamer (each sample's conv output and
         input projection once, the kernel's recurrence over the newest window's rows):
-        the incremental numpy streamer does the same recurrence arithmetic (T' windows
-        in flight) in ~10 numpy ops on [T', J, 3H] arrays a sample, which measured slower
-        than even rescoring the whole window through the kernel (p50/p99 0.76/1.38 vs
-        0.58/0.91 ms here, AMD Zen 3; 0.41/0.54 vs 0.23/0.39 ms on the AVX-512 host:
-        `speed models`' side-by-side table, which times all of them). Without the kernel
-        (or without a GRU) the incremental streamer runs."""
+        p50/p99 0.20/0.39 ms here (AMD Zen 3), against 0.77/1.30 for the incremental numpy
+        streamer, which advances T' windows' states per sample in ~10 numpy ops on
+        [T', J, 3H] arrays, and 0.50/0.84 for rescoring the whole window through the
+        kernel (`speed models`' side-by-side table). Without the kernel (or without a
+        GRU) the incremental streamer runs."""
         gru = self.module.gru
         if gru is not None and gru_kernel.fused_ok(gru, torch.empty(1, 1, gru.input_size)):
             return SnapNetRowStreamer(self)
@@ -147,14 +146,15 @@ class SnapNet(TorchDetector):
         m.eval()
         gru = m.gru
         H, steps = gru.hidden_size, T - m.kernel + 1
-        c = torch.relu(m.conv(x[:, None]))  # [J, F, n - k + 1]
-        rows = c.permute(2, 0, 1).reshape(-1, c.shape[1])  # conv output tau of joint j: tau J + j
-        gi = torch.addmm(gru.bias_ih_l0, rows, gru.weight_ih_l0.t()).contiguous()
         G, nw, out = 3 * H, n - T + 1, []
-        for w0 in range(0, nw, batch):
-            nb = min(batch, nw - w0)
-            # sequence (w - w0) J + j reads row (w + t) J + j at step t: s G + t J G
-            h = gru_kernel.gru_from_gates(gru, gi[w0 * J :], nb * J, steps, G, J * G)
+        span = 8 * batch  # windows per chunk: its rows of projections stay a few MB
+        for w0 in range(0, nw, span):
+            nb = min(span, nw - w0)
+            c = torch.relu(m.conv(x[None, :, w0 : w0 + nb + T - 1].transpose(0, 1)))
+            rows = c.permute(2, 0, 1).reshape(-1, c.shape[1])  # output tau of joint j: tau J + j
+            gi = torch.addmm(gru.bias_ih_l0, rows, gru.weight_ih_l0.t()).contiguous()
+            # sequence w J + j (w in the chunk) reads row (w + t) J + j at step t: s G + t J G
+            h = gru_kernel.gru_from_gates(gru, gi, nb * J, steps, G, J * G)
             logit = m.head(m.pool(h.view(nb, J, H))).squeeze(-1)
             out.append(torch.sigmoid(logit).double().numpy())
         return np.concatenate(out)
@@ -283,9 +283,9 @@ class SnapNetStreamer(Streamer):
 
 class SnapNetRowStreamer(SnapNetStreamer):
     """Where the fused kernel runs: each sample's conv output and input projection once
-    (a ring of the last T' rows of x W_ih^T + b_ih, [T', J, 3H]), then the kernel's
-    recurrence over the newest window's rows (``gru_from_gates``, J sequences x T'
-    steps) and the numpy head. The incremental streamer advances T' states per sample in
+    (rows of x W_ih^T + b_ih [J, 3H] in a buffer of 2 T', slid as BufferStreamer's),
+    the kernel's recurrence over the newest window's rows (``gru_from_gates``, J
+    sequences x T' steps) and the numpy head. The incremental streamer advances T' states per sample in
     numpy; rescoring the whole window recomputes T' conv outputs and projections."""
 
     def __init__(self, det: SnapNet) -> None:
