@@ -285,8 +285,9 @@ class SnapNetRowStreamer(SnapNetStreamer):
     """Where the fused kernel runs: each sample's conv output and input projection once
     (rows of x W_ih^T + b_ih [J, 3H] in a buffer of 2 T', slid as BufferStreamer's),
     the kernel's recurrence over the newest window's rows (``gru_from_gates``, J
-    sequences x T' steps) and the numpy head. The incremental streamer advances T' states per sample in
-    numpy; rescoring the whole window recomputes T' conv outputs and projections."""
+    sequences x T' steps) and the numpy head. The incremental streamer advances T'
+    states per sample in numpy; rescoring the whole window recomputes T' conv outputs
+    and projections."""
 
     def __init__(self, det: SnapNet) -> None:
         self.layer = det.module.gru
