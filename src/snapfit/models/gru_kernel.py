@@ -248,19 +248,27 @@ def gru_sequence(gru: nn.GRU, x: torch.Tensor, last_only: bool = False) -> torch
     return _FusedGRU.apply(x, *w, last_only)
 
 
+def recurrent_weights(gru: nn.GRU) -> tuple[torch.Tensor, torch.Tensor]:
+    """W_hh^T [H, 3H] and b_hh, contiguous, as ``gru_from_gates`` takes them (a copy:
+    prepared once per streamer or per scored recording, not once per step)."""
+    return gru.weight_hh_l0.detach().t().contiguous(), gru.bias_hh_l0.detach().contiguous()
+
+
 def gru_from_gates(
-    gru: nn.GRU, gi: torch.Tensor, n_seq: int, steps: int, sgn: int, sgt: int
-) -> torch.Tensor:
-    """Final states ``[n_seq, H]`` of ``gru`` from h = 0 over ``steps`` steps whose input
-    pre-activations (x W_ih^T + b_ih, [3H]) sequence s reads at step t from contiguous
-    ``gi``'s storage at ``s * sgn + t * sgt``: overlapping windows of one recording
-    share those rows (``SnapNet._proba_rows``). Scoring only, fused kernel only
-    (``fused_ok``); the caller keeps ``gi`` covering every row it names."""
-    H = gru.hidden_size
+    hh: tuple[torch.Tensor, torch.Tensor], gi: torch.Tensor, n_seq: int, steps: int,
+    sgn: int, sgt: int,
+) -> torch.Tensor:  # fmt: skip
+    """Final states ``[n_seq, H]`` of a GRU (its ``recurrent_weights`` ``hh``) from h = 0
+    over ``steps`` steps whose input pre-activations (x W_ih^T + b_ih, [3H]) sequence s
+    reads at step t from contiguous ``gi``'s storage at ``s * sgn + t * sgt``:
+    overlapping windows of one recording share those rows (``SnapNet._proba_rows``).
+    Scoring only, fused kernel only (``fused_ok``); the caller keeps ``gi`` covering
+    every row it names."""
+    whT, bhh = hh
+    H = whT.shape[0]
     hlast = gi.new_empty(n_seq, H)
-    w = [gru.weight_hh_l0.detach().t().contiguous(), gru.bias_hh_l0.detach().contiguous()]
     rc = library().gru_forward_gi(
-        n_seq, steps, H, _ptr(gi), sgn, sgt, _ptr(w[0]), _ptr(w[1]), _ptr(hlast)
+        n_seq, steps, H, _ptr(gi), sgn, sgt, _ptr(whT), _ptr(bhh), _ptr(hlast)
     )
     _check(rc, "forward from gates")
     return hlast

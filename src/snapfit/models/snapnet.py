@@ -147,6 +147,7 @@ class SnapNet(TorchDetector):
         gru = m.gru
         H, steps = gru.hidden_size, T - m.kernel + 1
         G, nw, out = 3 * H, n - T + 1, []
+        hh = gru_kernel.recurrent_weights(gru)
         span = 8 * batch  # windows per chunk: its rows of projections stay a few MB
         for w0 in range(0, nw, span):
             nb = min(span, nw - w0)
@@ -154,7 +155,7 @@ class SnapNet(TorchDetector):
             rows = c.permute(2, 0, 1).reshape(-1, c.shape[1])  # output tau of joint j: tau J + j
             gi = torch.addmm(gru.bias_ih_l0, rows, gru.weight_ih_l0.t()).contiguous()
             # sequence w J + j (w in the chunk) reads row (w + t) J + j at step t: s G + t J G
-            h = gru_kernel.gru_from_gates(gru, gi, nb * J, steps, G, J * G)
+            h = gru_kernel.gru_from_gates(hh, gi, nb * J, steps, G, J * G)
             logit = m.head(m.pool(h.view(nb, J, H))).squeeze(-1)
             out.append(torch.sigmoid(logit).double().numpy())
         return np.concatenate(out)
@@ -290,7 +291,7 @@ class SnapNetRowStreamer(SnapNetStreamer):
     and projections."""
 
     def __init__(self, det: SnapNet) -> None:
-        self.layer = det.module.gru
+        self.hh = gru_kernel.recurrent_weights(det.module.gru)
         super().__init__(det)
 
     def reset(self) -> None:
@@ -310,6 +311,6 @@ class SnapNetRowStreamer(SnapNetStreamer):
             return None
         G = 3 * self.H
         h = gru_kernel.gru_from_gates(
-            self.layer, self.rows[self.m - L : self.m], self.J, L, G, self.J * G
+            self.hh, self.rows[self.m - L : self.m], self.J, L, G, self.J * G
         )
         return h.numpy()
