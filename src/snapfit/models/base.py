@@ -11,6 +11,7 @@ import copy
 import json
 import pickle  # only for the exception type weights_only loading raises
 import time
+import weakref
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from pathlib import Path
@@ -70,7 +71,7 @@ class Detector(ABC):
         self.meta: dict[str, Any] = {}  # free-form provenance saved with the checkpoint
         # each trial's streamed probabilities (models/scores.py: trial_probabilities),
         # for as long as the parameters stay as they are: fitting clears it
-        self.trial_scores: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+        self.trial_scores: dict[tuple[int, int], tuple[weakref.ref, np.ndarray]] = {}
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(channels={len(self.channels)}, T={self.window})"
@@ -224,28 +225,48 @@ class Streamer(ABC):
     def push(self, z: np.ndarray) -> float: ...
 
 
+class SlidingRows:
+    """The newest ``size`` rows of a stream as one contiguous slice: rows go into a
+    buffer of 2 x size, and when it is full the newest size-1 slide to its front (one
+    copy per size rows rather than a shift per row)."""
+
+    def __init__(self, size: int, row_shape: tuple[int, ...]) -> None:
+        self.size = size
+        self.buf = np.zeros((2 * size, *row_shape), np.float32)
+        self.n = 0  # rows in the buffer
+
+    def clear(self) -> None:
+        self.n = 0
+
+    def append(self, row: np.ndarray) -> bool:
+        """Add a row; True once ``size`` rows have been seen (``newest`` is a window)."""
+        if self.n == len(self.buf):
+            self.buf[: self.size - 1] = self.buf[self.size + 1 :]
+            self.n = self.size - 1
+        self.buf[self.n] = row
+        self.n += 1
+        return self.n >= self.size
+
+    def newest(self) -> np.ndarray:
+        """The last ``size`` rows, oldest first (a view: valid until the next append)."""
+        return self.buf[self.n - self.size : self.n]
+
+
 class BufferStreamer(Streamer):
     """Keeps the last T samples and scores the full window each step: exactly the batch
     computation on the same window (used by models without an incremental form)."""
 
     def __init__(self, det: Detector) -> None:
         self.det = det
-        self.buf = np.zeros((2 * det.window, len(det.channels)), np.float32)
-        self.reset()
+        self.rows = SlidingRows(det.window, (len(det.channels),))
 
     def reset(self) -> None:
-        self.n = 0
+        self.rows.clear()
 
     def push(self, z: np.ndarray) -> float:
-        T = self.det.window
-        if self.n >= 2 * T:  # slide: keep the last T-1 samples at the front
-            self.buf[: T - 1] = self.buf[self.n - T + 1 : self.n]
-            self.n = T - 1
-        self.buf[self.n] = z
-        self.n += 1
-        if self.n < T:
+        if not self.rows.append(z):
             return float("nan")
-        return float(self.det._proba_normed(self.buf[None, self.n - T : self.n])[0])
+        return float(self.det._proba_normed(self.rows.newest()[None])[0])
 
 
 class TorchDetector(Detector):

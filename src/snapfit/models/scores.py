@@ -9,6 +9,7 @@ detector is typed ``Any``: ``models/base.py`` imports this module, not the rever
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable
 from typing import Any
 
@@ -40,8 +41,11 @@ def trial_probabilities(det: Any, ws: WindowSet, trial_id: int) -> np.ndarray:
     point, and its test trials for the window metrics, the events and the verifier."""
     key = (id(ws.data), int(trial_id))
     hit = det.trial_scores.get(key)
-    if hit is None or hit[0] is not ws.data:  # the array is kept: its id cannot be reused
-        hit = det.trial_scores[key] = (ws.data, stream_probabilities(det, ws.trial(trial_id)))
+    # a weak reference: the cache does not keep a set's rows alive, and a freed array
+    # whose id is reused by another reads as a miss (the dead reference is not it)
+    if hit is None or hit[0]() is not ws.data:
+        p = stream_probabilities(det, ws.trial(trial_id))
+        hit = det.trial_scores[key] = (weakref.ref(ws.data), p)
     return hit[1]
 
 

@@ -31,7 +31,7 @@ from torch import nn
 from snapfit.errors import SnapfitError
 from snapfit.loaders.windows import WindowSet
 from snapfit.models import gru_kernel, snapnet_head
-from snapfit.models.base import Streamer, TorchDetector
+from snapfit.models.base import SlidingRows, Streamer, TorchDetector
 from snapfit.models.config import SnapNetParams, TrainConfig, hparam_defaults
 from snapfit.models.flatparams import FlatParams
 from snapfit.models.focal import focal_loss
@@ -232,6 +232,9 @@ class SnapNetStreamer(Streamer):
     def reset(self) -> None:
         self.raw = np.zeros((self.k, self.J), np.float32)  # last k samples, oldest first
         self.n = 0  # samples seen
+        self._reset_embedding()
+
+    def _reset_embedding(self) -> None:
         self.m = 0  # conv outputs produced
         if self.gru:
             self.hs = np.zeros((self.L, self.J, self.H), np.float32)
@@ -284,33 +287,22 @@ class SnapNetStreamer(Streamer):
 
 class SnapNetRowStreamer(SnapNetStreamer):
     """Where the fused kernel runs: each sample's conv output and input projection once
-    (rows of x W_ih^T + b_ih [J, 3H] in a buffer of 2 T', slid as BufferStreamer's),
-    the kernel's recurrence over the newest window's rows (``gru_from_gates``, J
-    sequences x T' steps) and the numpy head. The incremental streamer advances T'
-    states per sample in numpy; rescoring the whole window recomputes T' conv outputs
-    and projections."""
+    (rows of x W_ih^T + b_ih [J, 3H], the newest T' kept as ``SlidingRows``), the
+    kernel's recurrence over the newest window's rows (``gru_from_gates``, J sequences
+    x T' steps) and the numpy head. The incremental streamer advances T' states per
+    sample in numpy; rescoring the whole window recomputes T' conv outputs and
+    projections."""
 
     def __init__(self, det: SnapNet) -> None:
         self.hh = gru_kernel.recurrent_weights(det.module.gru)
         super().__init__(det)
 
-    def reset(self) -> None:
-        super().reset()
-        # 2 T' rows, oldest first: the newest window's rows are one contiguous slice
-        self.rows = torch.zeros(2 * self.L, self.J, 3 * self.H)
-        self.rows_np = self.rows.numpy()
+    def _reset_embedding(self) -> None:
+        self.rows = SlidingRows(self.L, (self.J, 3 * self.H))
 
     def _embedding(self, c: np.ndarray) -> np.ndarray | None:
-        L = self.L
-        if self.m == 2 * L:  # slide: keep the last L-1 rows at the front
-            self.rows_np[: L - 1] = self.rows_np[L + 1 :]
-            self.m = L - 1
-        self.rows_np[self.m] = c @ self.w_ih + self.b_ih
-        self.m += 1
-        if self.m < L:
+        if not self.rows.append(c @ self.w_ih + self.b_ih):
             return None
         G = 3 * self.H
-        h = gru_kernel.gru_from_gates(
-            self.hh, self.rows[self.m - L : self.m], self.J, L, G, self.J * G
-        )
-        return h.numpy()
+        gi = torch.from_numpy(self.rows.newest())
+        return gru_kernel.gru_from_gates(self.hh, gi, self.J, self.L, G, self.J * G).numpy()
