@@ -139,10 +139,10 @@ class SnapNet(TorchDetector):
         recurrence only. The same numbers as the window by window path up to float
         rounding (the conv and projection sum in another order)."""
         m = self.module
-        x = torch.from_numpy(np.ascontiguousarray(z.T, np.float32))  # [J, n]
-        T, (J, n) = self.window, x.shape
-        if n < T or not self._shares_rows(x):
+        T, (n, J) = self.window, z.shape
+        if n < T or not self._shares_rows(torch.empty(J, T)):
             return super()._proba_rows(z, batch)
+        x = torch.from_numpy(np.ascontiguousarray(z.T, np.float32))  # [J, n]
         m.eval()
         gru = m.gru
         H, steps = gru.hidden_size, T - m.kernel + 1
@@ -294,11 +294,15 @@ class SnapNetRowStreamer(SnapNetStreamer):
     projections."""
 
     def __init__(self, det: SnapNet) -> None:
-        self.hh = gru_kernel.recurrent_weights(det.module.gru)
+        m: SnapNetModule = det.module
+        self.hh = gru_kernel.recurrent_weights(m.gru)
+        # allocated once; a reset (each new stream) only empties it
+        steps = det.window - m.kernel + 1  # T', as the base class's L
+        self.rows = SlidingRows(steps, (len(det.channels), 3 * m.gru.hidden_size))
         super().__init__(det)
 
     def _reset_embedding(self) -> None:
-        self.rows = SlidingRows(self.L, (self.J, 3 * self.H))
+        self.rows.clear()
 
     def _embedding(self, c: np.ndarray) -> np.ndarray | None:
         if not self.rows.append(c @ self.w_ih + self.b_ih):
